@@ -1,0 +1,57 @@
+cmake_minimum_required(VERSION 3.25)
+project(cgpipe VERSION 0.1.0 LANGUAGES CXX)
+
+# ---- Options (one build; options, not forks) --------------------------------
+option(CGPIPE_NATIVE   "Build for the instruction set of the building machine (-march=native)" ON)
+option(CGPIPE_PORTABLE "Build for a portable x86-64 baseline (x86-64-v2); overrides CGPIPE_NATIVE" OFF)
+set(CGPIPE_SANITIZE "" CACHE STRING "Sanitizers: '', 'address,undefined' or 'thread'")
+option(CGPIPE_WERROR   "Treat warnings as errors" ON)
+option(CGPIPE_TESTS    "Build the GoogleTest suites" ON)
+option(CGPIPE_BENCH    "Build the Google Benchmark programs" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+include(GNUInstallDirs)
+include(cmake/cgpipe_flags.cmake)
+
+# ---- Dependencies (installed by ./install-deps.sh) ---------------------------
+find_package(Threads REQUIRED)
+find_package(glm CONFIG REQUIRED)
+find_package(nlohmann_json CONFIG REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(PkgConfig REQUIRED)
+# Debian's OpenImageIOConfig.cmake points at OpenCV's include dir; pkg-config works.
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+
+add_subdirectory(pipeline)
+add_subdirectory(textures)
+add_subdirectory(programs)
+
+if(CGPIPE_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(CGPIPE_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
+
+# ---- Install: binary, headers and a CMake package ----------------------------
+include(CMakePackageConfigHelpers)
+install(EXPORT cgpipeTargets NAMESPACE cgpipe:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cgpipe)
+configure_package_config_file(cmake/cgpipeConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/cgpipeConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cgpipe)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/cgpipeConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/cgpipeConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/cgpipeConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cgpipe)

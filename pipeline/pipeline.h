@@ -1,0 +1,156 @@
+// The draw call: vertex fetch -> vertex program -> primitive assembly -> culling -> clipping ->
+// perspective divide and viewport -> fixed-point setup -> binning into 64x64 tiles -> tiles in
+// parallel -> 16x16 and 4x4 blocks -> 2x2 quads -> perspective-correct interpolation -> fragment
+// program -> depth test -> framebuffer.
+//
+// CONTRACT (programs/ codes against this header; extend it, do not break it):
+//
+// A vertex program VP is a struct with
+//     struct Uniforms { ... };                      // plain floats, cg::float4x4_t<float> …
+//     template <class L> struct Input  { ...;  static constexpr auto bindings(); };
+//     template <class L> struct Output { ...;  static constexpr auto bindings(); };
+//     template <class L> static Output<L> main(const Input<L>&, const Uniforms&);
+// A fragment program FP is a struct with
+//     struct Uniforms { ... };                      // sampler handles, colours …
+//     template <class L> struct Input { ...; static constexpr auto bindings(); };
+//     template <class L, class Ctx> static cg::float4_t<L> main(const Input<L>&, const Uniforms&, Ctx&);
+// bindings() returns a std::tuple of cg::bind(&S::member, cg::Semantic::X, "name"). The vertex
+// Output must bind POSITION (clip space, float4). Each fragment Input binding must match a vertex
+// Output binding of the same semantic with at least as many components (checked at compile time);
+// only those are interpolated (perspective-correct). Ctx offers
+//     template <class V> void record(const char* name, const V& value);   // value: L or float2/3/4_t<L>
+// which stores a program value for --dump when dumping is on and compiles to nothing otherwise.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "cg_types.h"
+
+namespace cgp {
+
+/// Every error the pipeline reports: one line, naming the input.
+struct Error : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+enum class Topology : uint8_t { Triangles, TriangleStrip, TriangleFan, Quads, QuadStrip };
+enum class CullFace : uint8_t { None, Back, Front, FrontAndBack };
+enum class FrontFace : uint8_t { CCW, CW };
+enum class CompareFunc : uint8_t { Never, Less, Equal, LEqual, Greater, NotEqual, GEqual, Always };
+enum class LaneMode : uint8_t { Scalar, Simd };  ///< fragment lanes: the reference, or the fast path
+
+inline constexpr int kMaxFramebufferSize = 16384;
+inline constexpr uint32_t kPrimitiveRestart = 0xFFFFFFFFu;
+
+struct Viewport {  ///< glViewport + glDepthRange; width = height = 0 means the whole framebuffer
+  int x = 0, y = 0, width = 0, height = 0;
+  float depth_near = 0.0f, depth_far = 1.0f;
+};
+
+struct RasterState {
+  Topology topology = Topology::Triangles;
+  CullFace cull = CullFace::None;
+  FrontFace front = FrontFace::CCW;
+  bool depth_test = false;
+  CompareFunc depth_func = CompareFunc::Less;
+  bool depth_write = true;
+  Viewport viewport{};
+};
+
+struct FramebufferFormat {
+  bool depth = false;        ///< allocate a 32-bit float depth buffer
+  bool float_color = false;  ///< also keep an RGBA32F colour buffer (unclamped program output)
+};
+
+/// Rows are stored bottom-up as GL window coordinates: row 0 is y = 0, the bottom of the image.
+class Framebuffer {
+ public:
+  /// Throws cgp::Error for sizes < 1 or > kMaxFramebufferSize.
+  Framebuffer(int width, int height, FramebufferFormat format = {});
+  int width() const;
+  int height() const;
+  const FramebufferFormat& format() const;
+  /// glClear: colour (0..1, clamped and rounded to RGBA8), depth.
+  void clear(const cg::float4_t<float>& color, float depth = 1.0f);
+  const uint8_t* rgba8() const;     ///< width * height * 4
+  uint8_t* rgba8();
+  const float* depth() const;       ///< null without a depth buffer
+  const float* rgba32f() const;     ///< null without a float colour buffer
+  uint64_t hash() const;            ///< FNV-1a of colour (and depth when present)
+  // (implementation-defined private members)
+};
+
+/// Named per-pixel float buffers filled during a draw: interpolated varyings (by the fragment
+/// Input's binding name) and values a program records. Rows bottom-up like the framebuffer.
+struct DumpBuffers {
+  std::vector<std::string> requested;  ///< names to capture; "depth" is taken from the depth buffer
+  struct Buffer {
+    std::string name;
+    int components = 0;
+    std::vector<float> data;  ///< width * height * components, 0 where nothing was drawn
+  };
+  std::vector<Buffer> buffers;  ///< filled by draws, in the order first seen
+};
+
+/// Counters for one frame (summed over draws); to_json() prints them.
+struct FrameStats {
+  uint64_t triangles_in = 0, triangles_culled = 0, triangles_clipped = 0, triangles_degenerate = 0,
+           triangles_nonfinite = 0;
+  uint64_t tiles_empty = 0, tiles_partial = 0, tiles_full = 0;
+  uint64_t blocks16_empty = 0, blocks16_partial = 0, blocks16_full = 0;
+  uint64_t blocks4_empty = 0, blocks4_partial = 0, blocks4_full = 0;
+  uint64_t quads = 0, fragments_shaded = 0, helper_lanes = 0, fragments_passed_depth = 0;
+  uint64_t texture_calls[8] = {}, texel_fetches[8] = {};
+  double ms_vertex = 0, ms_setup_bin = 0, ms_raster_shade = 0;
+  std::string to_json() const;
+};
+
+/// Worker threads for tiles. threads = 0 runs everything inline on the caller's thread.
+class ThreadPool {
+ public:
+  explicit ThreadPool(int threads);
+  ~ThreadPool();
+  ThreadPool(const ThreadPool&) = delete;
+  ThreadPool& operator=(const ThreadPool&) = delete;
+  int threads() const;
+  /// Run job(i) for i in [0, count) on the workers (and the caller); returns when all are done.
+  template <class F> void parallel_for(int count, F&& job);
+  // (implementation-defined)
+};
+int default_thread_count();  ///< std::thread::hardware_concurrency(), at least 1
+
+struct DrawOptions {
+  ThreadPool* pool = nullptr;  ///< null: inline
+  LaneMode lanes = LaneMode::Simd;
+  FrameStats* stats = nullptr;  ///< counters are added to it when not null
+  DumpBuffers* dumps = nullptr; ///< captures requested buffers when not null
+};
+
+/// What an instantiated pipeline does (`cgpipe run … --explain`).
+struct Explanation {
+  std::vector<std::string> stages;          ///< stages on, in order
+  std::vector<std::string> varyings;        ///< interpolated varyings: "name (TEXCOORD1, 3 floats)"
+  int interpolated_floats = 0;
+  std::vector<std::string> buffers;         ///< "color RGBA8 400x400", "depth D32F 400x400"
+  std::string to_text() const;
+  std::string to_json() const;
+};
+
+/// One pipeline per program pair, specialised at compile time.
+template <class VP, class FP>
+class Pipeline {
+ public:
+  using VertexIn = typename VP::template Input<float>;
+  static Explanation explain(const RasterState&, const Framebuffer&);
+  /// Draw vertices (or, when `indices` is not empty, the indexed vertices with kPrimitiveRestart
+  /// ending a strip/fan). NaN/Inf positions drop their triangles (counted); never throws on data.
+  static void draw(Framebuffer& fb, const RasterState& state, std::span<const VertexIn> vertices,
+                   std::span<const uint32_t> indices, const typename VP::Uniforms& vu,
+                   const typename FP::Uniforms& fu, const DrawOptions& options);
+};
+
+}  // namespace cgp

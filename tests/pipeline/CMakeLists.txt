@@ -1,0 +1,1 @@
+# tests for pipeline/ (owned by the pipeline work)

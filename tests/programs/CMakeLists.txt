@@ -1,0 +1,1 @@
+# tests for programs/ (owned by the programs work)

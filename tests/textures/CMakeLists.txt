@@ -1,0 +1,1 @@
+# tests for textures/ (owned by the textures work)

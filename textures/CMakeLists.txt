@@ -1,0 +1,13 @@
+# textures/: texture storage, samplers, normalization cube maps, normal maps, image I/O.
+# OpenImageIO is linked PRIVATE: it is used only inside this folder.
+add_library(cgpipe_textures STATIC
+  texture.cpp
+)
+add_library(cgpipe::textures ALIAS cgpipe_textures)
+target_include_directories(cgpipe_textures PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/cgpipe>)
+target_link_libraries(cgpipe_textures PUBLIC cgpipe_pipeline PRIVATE PkgConfig::OIIO $<BUILD_INTERFACE:cgpipe_flags>)
+install(TARGETS cgpipe_textures EXPORT cgpipeTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cgpipe/textures
+        FILES_MATCHING PATTERN "*.h")

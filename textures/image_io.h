@@ -1,0 +1,44 @@
+// Image reading and writing. OpenImageIO is used only behind this header (textures/image_io.cpp).
+//
+// Every writer writes to a temporary file in the destination folder and renames it into place, so
+// a failed or interrupted write leaves any existing file untouched and no temporary file behind.
+// Every failure throws tex::Error with a one-line message naming the file.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "texture.h"
+
+namespace tex {
+
+/// Pixels as float, interleaved, row 0 = the TOP row of the file (file order).
+struct ImageData {
+  int width = 0, height = 0, channels = 0;
+  std::vector<float> pixels;
+  float at(int x, int y, int c) const { return pixels[(static_cast<size_t>(y) * width + x) * channels + c]; }
+};
+
+struct ReadLimits {
+  int64_t max_pixels = int64_t(16384) * 16384;  ///< refuse larger headers before allocating
+};
+/// Any format OpenImageIO reads (PNG, JPEG, TIFF, EXR, HDR …), converted to float.
+ImageData read_image(const std::string& path, const ReadLimits& limits = {});
+
+/// 8-bit or 16-bit PNG from interleaved unsigned data; `bottom_up` flips rows (GL framebuffers).
+void write_png8(const std::string& path, int width, int height, int channels, const uint8_t* data, bool bottom_up);
+void write_png16(const std::string& path, int width, int height, int channels, const uint16_t* data, bool bottom_up);
+
+/// One named layer of an EXR file: channels named "<layer>.<channel>" (or "<channel>" when the
+/// layer name is empty), data interleaved per pixel.
+struct ExrLayer {
+  std::string name;                   ///< e.g. "", "depth", "lightDirection"
+  std::vector<std::string> channels;  ///< e.g. {"R","G","B","A"}, {"Z"}, {"x","y","z"}
+  const float* data = nullptr;        ///< width * height * channels.size() floats
+};
+enum class ExrPixel : uint8_t { Half, Float };
+void write_exr(const std::string& path, int width, int height, const std::vector<ExrLayer>& layers,
+               bool bottom_up, ExrPixel pixel = ExrPixel::Float);
+
+}  // namespace tex

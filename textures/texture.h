@@ -1,0 +1,85 @@
+// Textures: texel storage for 2D and cube textures, their formats and mip chains.
+//
+// CONTRACT (other folders code against this header; extend it, do not break it):
+//   - Level rows are stored as GL uploads them: row 0 is t = 0 (the bottom of an image file).
+//   - Texel values decode by the UNORM rules (byte / 255, u16 / 65535) or as float.
+//   - Construction validates sizes (1 … 16384 per side, data size matching) and throws tex::Error
+//     with a one-line message; nothing else in this folder aborts on bad input.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace tex {
+
+/// Every error this folder reports: one line, naming the input.
+struct Error : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+enum class Format : uint8_t { R8, RG8, RGB8, RGBA8, RGB16, RGBA16, R32F, RGB32F, RGBA32F };
+int channels(Format);
+int bytes_per_texel(Format);
+std::string_view to_string(Format);
+bool parse(std::string_view, Format&);
+
+inline constexpr int kMaxTextureSize = 16384;
+
+struct Level {
+  int width = 0, height = 0;
+  std::vector<uint8_t> data;  ///< width * height * bytes_per_texel, row 0 first (t = 0)
+};
+
+/// How a mip chain is made from level 0.
+enum class MipFilter : uint8_t {
+  Box,              ///< average of the 2x2 (or 2x1 / 1x2 for non-square, odd sizes clamp) footprint
+  NormalAverage,    ///< expand, average, renormalize, range-compress (for normal maps)
+};
+
+class Texture2D {
+ public:
+  Texture2D() = default;
+  /// Level 0 from raw texel bytes in `format`.
+  Texture2D(Format format, int width, int height, std::vector<uint8_t> data);
+  /// Level 0 from float values (channels(format) per texel, row 0 = t = 0), encoded into `format`
+  /// with round-to-nearest for UNORM formats.
+  static Texture2D from_floats(Format format, int width, int height, const std::vector<float>& values);
+
+  void generate_mipmaps(MipFilter filter = MipFilter::Box);
+  /// Replace the whole chain with given levels (each half the previous size, down to 1x1).
+  void set_levels(std::vector<Level> levels);
+
+  Format format() const { return format_; }
+  int width(int level = 0) const { return levels_.at(level).width; }
+  int height(int level = 0) const { return levels_.at(level).height; }
+  int levels() const { return static_cast<int>(levels_.size()); }
+  const Level& level(int i) const { return levels_.at(i); }
+  /// Texel (x, y) of a level decoded to float RGBA (missing channels: 0, 0, 1 as GL: G=B=0, A=1).
+  std::array<float, 4> texel(int level, int x, int y) const;
+
+ private:
+  Format format_ = Format::RGBA8;
+  std::vector<Level> levels_;
+};
+
+/// Faces in GL order: +X, −X, +Y, −Y, +Z, −Z. Every face square and of one size.
+enum class CubeFace : uint8_t { PosX, NegX, PosY, NegY, PosZ, NegZ };
+
+class TextureCube {
+ public:
+  TextureCube() = default;
+  explicit TextureCube(std::array<Texture2D, 6> faces);
+  const Texture2D& face(CubeFace f) const { return faces_[static_cast<int>(f)]; }
+  const Texture2D& face(int f) const { return faces_.at(f); }
+  int size() const { return faces_[0].width(); }
+  Format format() const { return faces_[0].format(); }
+
+ private:
+  std::array<Texture2D, 6> faces_;
+};
+
+}  // namespace tex
