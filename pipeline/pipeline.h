@@ -22,10 +22,14 @@
 // which stores a program value for --dump when dumping is on and compiles to nothing otherwise.
 #pragma once
 
+#include <atomic>
+#include <condition_variable>
 #include <cstdint>
+#include <mutex>
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "cg_types.h"
@@ -81,7 +85,15 @@ class Framebuffer {
   const float* depth() const;       ///< null without a depth buffer
   const float* rgba32f() const;     ///< null without a float colour buffer
   uint64_t hash() const;            ///< FNV-1a of colour (and depth when present)
-  // (implementation-defined private members)
+  float* depth();                   ///< null without a depth buffer
+  float* rgba32f();                 ///< null without a float colour buffer
+
+ private:
+  int width_ = 0, height_ = 0;
+  FramebufferFormat format_{};
+  std::vector<uint8_t> rgba8_;
+  std::vector<float> depth_;
+  std::vector<float> rgba32f_;
 };
 
 /// Named per-pixel float buffers filled during a draw: interpolated varyings (by the fragment
@@ -100,6 +112,10 @@ struct DumpBuffers {
 struct FrameStats {
   uint64_t triangles_in = 0, triangles_culled = 0, triangles_clipped = 0, triangles_degenerate = 0,
            triangles_nonfinite = 0;
+  /// Triangles wholly outside one view-volume plane (trivially rejected before clipping), and
+  /// triangles whose index referred past the vertex array (dropped, never read).
+  uint64_t triangles_outside = 0, triangles_bad_index = 0;
+  uint64_t draws = 0;
   uint64_t tiles_empty = 0, tiles_partial = 0, tiles_full = 0;
   uint64_t blocks16_empty = 0, blocks16_partial = 0, blocks16_full = 0;
   uint64_t blocks4_empty = 0, blocks4_partial = 0, blocks4_full = 0;
@@ -107,6 +123,7 @@ struct FrameStats {
   uint64_t texture_calls[8] = {}, texel_fetches[8] = {};
   double ms_vertex = 0, ms_setup_bin = 0, ms_raster_shade = 0;
   std::string to_json() const;
+  FrameStats& operator+=(const FrameStats& o);
 };
 
 /// Worker threads for tiles. threads = 0 runs everything inline on the caller's thread.
@@ -118,8 +135,27 @@ class ThreadPool {
   ThreadPool& operator=(const ThreadPool&) = delete;
   int threads() const;
   /// Run job(i) for i in [0, count) on the workers (and the caller); returns when all are done.
+  /// Jobs must not throw. Not reentrant: one parallel_for at a time per pool.
   template <class F> void parallel_for(int count, F&& job);
-  // (implementation-defined)
+
+  // Implementation. threads() = number of threads that execute jobs, the caller included:
+  // threads - 1 workers are started; 0 and 1 both run every job inline on the caller.
+ private:
+  using JobFn = void (*)(void* ctx, int index);
+  void run_batch(int count, JobFn fn, void* ctx);
+  void worker_loop();
+  void run_jobs(JobFn fn, void* ctx, int count);
+  int threads_ = 0;
+  std::vector<std::thread> workers_;
+  std::mutex mutex_;
+  std::condition_variable start_cv_, done_cv_;
+  uint64_t generation_ = 0;  // bumped per batch (guarded by mutex_)
+  bool stop_ = false;
+  JobFn fn_ = nullptr;
+  void* ctx_ = nullptr;
+  int count_ = 0;
+  int busy_ = 0;                 // workers still inside the current batch (guarded by mutex_)
+  std::atomic<int> next_{0};     // next job index: the only shared state touched per job
 };
 int default_thread_count();  ///< std::thread::hardware_concurrency(), at least 1
 
@@ -136,6 +172,8 @@ struct Explanation {
   std::vector<std::string> varyings;        ///< interpolated varyings: "name (TEXCOORD1, 3 floats)"
   int interpolated_floats = 0;
   std::vector<std::string> buffers;         ///< "color RGBA8 400x400", "depth D32F 400x400"
+  std::string lanes;                        ///< "Simd (16 lanes)" or "Scalar (4 lanes, reference)"
+  int lane_width = 0;                       ///< fragments per fragment-program call
   std::string to_text() const;
   std::string to_json() const;
 };
@@ -146,6 +184,7 @@ class Pipeline {
  public:
   using VertexIn = typename VP::template Input<float>;
   static Explanation explain(const RasterState&, const Framebuffer&);
+  static Explanation explain(const RasterState&, const Framebuffer&, LaneMode lanes);
   /// Draw vertices (or, when `indices` is not empty, the indexed vertices with kPrimitiveRestart
   /// ending a strip/fan). NaN/Inf positions drop their triangles (counted); never throws on data.
   static void draw(Framebuffer& fb, const RasterState& state, std::span<const VertexIn> vertices,
@@ -154,3 +193,6 @@ class Pipeline {
 };
 
 }  // namespace cgp
+
+#include "thread_pool.h"    // ThreadPool::parallel_for
+#include "pipeline_impl.h"  // Pipeline<VP, FP>

@@ -67,6 +67,24 @@ struct SamplerCube {
 void sample2D(const Sampler2D& sampler, const float* s, const float* t, int n, float* out, float lod = 0.0f);
 /// texCUBE on n fragments. x, y, z: the direction's components, n floats each; out: 4*n floats.
 void sampleCube(const SamplerCube& sampler, const float* x, const float* y, const float* z, int n, float* out);
+/// texCUBElod: as sampleCube, with the explicit lod used when n % 4 != 0 (sampleCube uses 0).
+void sampleCube(const SamplerCube& sampler, const float* x, const float* y, const float* z, int n, float* out,
+                float lod);
+
+/// The face (GL order 0…5 = +X, −X, +Y, −Y, +Z, −Z) and face coordinates (s, t) in [0, 1] a
+/// direction selects (GL 4.6 §8.13, Table 8.19). Ties: Z if |rz| >= |rx| and |rz| >= |ry|, else Y
+/// if |ry| >= |rx|, else X. The zero vector and any NaN component give +Z, s = t = 0.5.
+struct CubeCoord {
+  int face;
+  float s, t;
+};
+CubeCoord cube_face_coord(float x, float y, float z);
+
+/// Largest difference between Precision::Hardware and Precision::Exact for one bilinear lookup, as
+/// a fraction of the largest difference between the texels of its footprint (weights are off by at
+/// most 1/512 on each axis), plus float rounding. Trilinear adds kHardwareMipFractionBound.
+inline constexpr float kHardwareBilinearBound = 2.0f / 512.0f;
+inline constexpr float kHardwareMipFractionBound = 1.0f / 512.0f;
 
 // Every sample call adds to cgp::thread_texture_counters() (pipeline/counters.h) for its unit.
 

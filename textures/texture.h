@@ -24,6 +24,9 @@ struct Error : std::runtime_error {
 enum class Format : uint8_t { R8, RG8, RGB8, RGBA8, RGB16, RGBA16, R32F, RGB32F, RGBA32F };
 int channels(Format);
 int bytes_per_texel(Format);
+/// Bytes per channel: 1 (UNORM8), 2 (UNORM16) or 4 (float).
+int bytes_per_channel(Format);
+inline bool is_float(Format f) { return f == Format::R32F || f == Format::RGB32F || f == Format::RGBA32F; }
 std::string_view to_string(Format);
 bool parse(std::string_view, Format&);
 
@@ -49,8 +52,10 @@ class Texture2D {
   /// with round-to-nearest for UNORM formats.
   static Texture2D from_floats(Format format, int width, int height, const std::vector<float>& values);
 
+  /// Replace levels 1… with a chain down to 1x1 made from level 0 by `filter`.
   void generate_mipmaps(MipFilter filter = MipFilter::Box);
-  /// Replace the whole chain with given levels (each half the previous size, down to 1x1).
+  /// Replace the whole chain with given levels (each half the previous size, rounded down, at least
+  /// 1). A chain may stop before 1x1: sampling then uses the last given level as the maximum level.
   void set_levels(std::vector<Level> levels);
 
   Format format() const { return format_; }
@@ -68,10 +73,14 @@ class Texture2D {
 
 /// Faces in GL order: +X, −X, +Y, −Y, +Z, −Z. Every face square and of one size.
 enum class CubeFace : uint8_t { PosX, NegX, PosY, NegY, PosZ, NegZ };
+std::string_view to_string(CubeFace);  ///< "px", "nx", "py", "ny", "pz", "nz"
+std::string_view to_string(MipFilter);  ///< "box", "normal_average"
+bool parse(std::string_view, MipFilter&);
 
 class TextureCube {
  public:
   TextureCube() = default;
+  /// Throws tex::Error unless the six faces are square, of one size, format and level count.
   explicit TextureCube(std::array<Texture2D, 6> faces);
   const Texture2D& face(CubeFace f) const { return faces_[static_cast<int>(f)]; }
   const Texture2D& face(int f) const { return faces_.at(f); }

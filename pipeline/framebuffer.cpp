@@ -1,0 +1,242 @@
+// Non-template parts of the pipeline: Framebuffer, ThreadPool, FrameStats and Explanation.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <sstream>
+
+#include "pipeline.h"
+
+namespace cgp {
+
+// ---- Framebuffer -------------------------------------------------------------------------------
+Framebuffer::Framebuffer(int width, int height, FramebufferFormat format)
+    : width_(width), height_(height), format_(format) {
+  if (width < 1 || height < 1 || width > kMaxFramebufferSize || height > kMaxFramebufferSize)
+    throw Error("framebuffer size " + std::to_string(width) + "x" + std::to_string(height) +
+                " is invalid: each side must be 1.." + std::to_string(kMaxFramebufferSize));
+  const size_t n = static_cast<size_t>(width) * static_cast<size_t>(height);
+  rgba8_.assign(n * 4, 0);
+  if (format.depth) depth_.assign(n, 1.0f);
+  if (format.float_color) rgba32f_.assign(n * 4, 0.0f);
+}
+int Framebuffer::width() const { return width_; }
+int Framebuffer::height() const { return height_; }
+const FramebufferFormat& Framebuffer::format() const { return format_; }
+const uint8_t* Framebuffer::rgba8() const { return rgba8_.data(); }
+uint8_t* Framebuffer::rgba8() { return rgba8_.data(); }
+const float* Framebuffer::depth() const { return depth_.empty() ? nullptr : depth_.data(); }
+float* Framebuffer::depth() { return depth_.empty() ? nullptr : depth_.data(); }
+const float* Framebuffer::rgba32f() const { return rgba32f_.empty() ? nullptr : rgba32f_.data(); }
+float* Framebuffer::rgba32f() { return rgba32f_.empty() ? nullptr : rgba32f_.data(); }
+
+void Framebuffer::clear(const cg::float4_t<float>& color, float depth) {
+  const float c[4] = {color.x, color.y, color.z, color.w};
+  uint8_t b[4];
+  for (int i = 0; i < 4; ++i) b[i] = detail::to_unorm8(c[i]);
+  for (size_t i = 0; i < rgba8_.size(); i += 4) std::memcpy(&rgba8_[i], b, 4);
+  for (size_t i = 0; i < rgba32f_.size(); i += 4) std::memcpy(&rgba32f_[i], c, sizeof c);
+  // glClearDepth clamps to [0, 1]; NaN clears to 0 like the colour conversion.
+  const float d = std::isnan(depth) ? 0.0f : std::clamp(depth, 0.0f, 1.0f);
+  std::fill(depth_.begin(), depth_.end(), d);
+}
+
+uint64_t Framebuffer::hash() const {
+  uint64_t h = 1469598103934665603ull;
+  auto mix = [&h](const void* p, size_t n) {
+    const auto* b = static_cast<const uint8_t*>(p);
+    for (size_t i = 0; i < n; ++i) {
+      h ^= b[i];
+      h *= 1099511628211ull;
+    }
+  };
+  mix(rgba8_.data(), rgba8_.size());
+  mix(depth_.data(), depth_.size() * sizeof(float));
+  return h;
+}
+
+// ---- ThreadPool --------------------------------------------------------------------------------
+ThreadPool::ThreadPool(int threads) : threads_(std::max(0, threads)) {
+  for (int i = 1; i < threads_; ++i) workers_.emplace_back([this] { worker_loop(); });
+}
+
+ThreadPool::~ThreadPool() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  start_cv_.notify_all();
+  for (auto& t : workers_) t.join();
+}
+
+int ThreadPool::threads() const { return threads_; }
+
+void ThreadPool::run_jobs(JobFn fn, void* ctx, int count) {
+  for (;;) {
+    const int i = next_.fetch_add(1, std::memory_order_relaxed);
+    if (i >= count) break;
+    fn(ctx, i);
+  }
+}
+
+void ThreadPool::run_batch(int count, JobFn fn, void* ctx) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    fn_ = fn;
+    ctx_ = ctx;
+    count_ = count;
+    next_.store(0, std::memory_order_relaxed);
+    busy_ = static_cast<int>(workers_.size());
+    ++generation_;
+  }
+  start_cv_.notify_all();
+  run_jobs(fn, ctx, count);  // the caller works too
+  std::unique_lock<std::mutex> lock(mutex_);
+  done_cv_.wait(lock, [this] { return busy_ == 0; });
+}
+
+void ThreadPool::worker_loop() {
+  uint64_t seen = 0;
+  for (;;) {
+    JobFn fn;
+    void* ctx;
+    int count;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      start_cv_.wait(lock, [&] { return stop_ || generation_ != seen; });
+      if (stop_) return;
+      seen = generation_;
+      fn = fn_;
+      ctx = ctx_;
+      count = count_;
+    }
+    run_jobs(fn, ctx, count);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (--busy_ == 0) done_cv_.notify_one();
+    }
+  }
+}
+
+int default_thread_count() {
+  const unsigned n = std::thread::hardware_concurrency();
+  return n == 0 ? 1 : static_cast<int>(n);
+}
+
+// ---- FrameStats --------------------------------------------------------------------------------
+FrameStats& FrameStats::operator+=(const FrameStats& o) {
+  triangles_in += o.triangles_in;
+  triangles_culled += o.triangles_culled;
+  triangles_clipped += o.triangles_clipped;
+  triangles_degenerate += o.triangles_degenerate;
+  triangles_nonfinite += o.triangles_nonfinite;
+  triangles_outside += o.triangles_outside;
+  triangles_bad_index += o.triangles_bad_index;
+  draws += o.draws;
+  tiles_empty += o.tiles_empty;
+  tiles_partial += o.tiles_partial;
+  tiles_full += o.tiles_full;
+  blocks16_empty += o.blocks16_empty;
+  blocks16_partial += o.blocks16_partial;
+  blocks16_full += o.blocks16_full;
+  blocks4_empty += o.blocks4_empty;
+  blocks4_partial += o.blocks4_partial;
+  blocks4_full += o.blocks4_full;
+  quads += o.quads;
+  fragments_shaded += o.fragments_shaded;
+  helper_lanes += o.helper_lanes;
+  fragments_passed_depth += o.fragments_passed_depth;
+  for (int i = 0; i < 8; ++i) {
+    texture_calls[i] += o.texture_calls[i];
+    texel_fetches[i] += o.texel_fetches[i];
+  }
+  ms_vertex += o.ms_vertex;
+  ms_setup_bin += o.ms_setup_bin;
+  ms_raster_shade += o.ms_raster_shade;
+  return *this;
+}
+
+namespace {
+std::string json_escape(const std::string& s) {
+  std::string r;
+  for (char c : s) {
+    if (c == '"' || c == '\\') {
+      r += '\\';
+      r += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      r += buf;
+    } else {
+      r += c;
+    }
+  }
+  return r;
+}
+std::string json_double(double v) {
+  if (!std::isfinite(v)) return "null";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4f", v);
+  return buf;
+}
+std::string json_strings(const std::vector<std::string>& v) {
+  std::string r = "[";
+  for (size_t i = 0; i < v.size(); ++i) r += (i ? ", \"" : "\"") + json_escape(v[i]) + "\"";
+  return r + "]";
+}
+}  // namespace
+
+std::string FrameStats::to_json() const {
+  std::ostringstream o;
+  auto arr = [](const uint64_t* a) {
+    std::string r = "[";
+    for (int i = 0; i < 8; ++i) r += (i ? ", " : "") + std::to_string(a[i]);
+    return r + "]";
+  };
+  o << "{\n"
+    << "  \"draws\": " << draws << ",\n"
+    << "  \"triangles\": {\"in\": " << triangles_in << ", \"culled\": " << triangles_culled
+    << ", \"outside\": " << triangles_outside << ", \"clipped\": " << triangles_clipped
+    << ", \"degenerate\": " << triangles_degenerate << ", \"nonfinite\": " << triangles_nonfinite
+    << ", \"bad_index\": " << triangles_bad_index << "},\n"
+    << "  \"tiles64\": {\"empty\": " << tiles_empty << ", \"partial\": " << tiles_partial
+    << ", \"full\": " << tiles_full << "},\n"
+    << "  \"blocks16\": {\"empty\": " << blocks16_empty << ", \"partial\": " << blocks16_partial
+    << ", \"full\": " << blocks16_full << "},\n"
+    << "  \"blocks4\": {\"empty\": " << blocks4_empty << ", \"partial\": " << blocks4_partial
+    << ", \"full\": " << blocks4_full << "},\n"
+    << "  \"quads\": " << quads << ",\n"
+    << "  \"fragments_shaded\": " << fragments_shaded << ",\n"
+    << "  \"helper_lanes\": " << helper_lanes << ",\n"
+    << "  \"fragments_passed_depth\": " << fragments_passed_depth << ",\n"
+    << "  \"texture_calls\": " << arr(texture_calls) << ",\n"
+    << "  \"texel_fetches\": " << arr(texel_fetches) << ",\n"
+    << "  \"ms\": {\"vertex\": " << json_double(ms_vertex) << ", \"setup_bin\": " << json_double(ms_setup_bin)
+    << ", \"raster_shade\": " << json_double(ms_raster_shade) << "}\n"
+    << "}";
+  return o.str();
+}
+
+// ---- Explanation -------------------------------------------------------------------------------
+std::string Explanation::to_text() const {
+  std::ostringstream o;
+  o << "stages:\n";
+  for (size_t i = 0; i < stages.size(); ++i) o << "  " << (i + 1) << ". " << stages[i] << "\n";
+  o << "interpolated varyings (" << interpolated_floats << " floats):\n";
+  if (varyings.empty()) o << "  (none)\n";
+  for (const auto& v : varyings) o << "  " << v << "\n";
+  o << "buffers:\n";
+  for (const auto& b : buffers) o << "  " << b << "\n";
+  o << "fragment lanes: " << lanes << "\n";
+  return o.str();
+}
+
+std::string Explanation::to_json() const {
+  std::ostringstream o;
+  o << "{\"stages\": " << json_strings(stages) << ", \"varyings\": " << json_strings(varyings)
+    << ", \"interpolated_floats\": " << interpolated_floats << ", \"buffers\": " << json_strings(buffers)
+    << ", \"lanes\": \"" << json_escape(lanes) << "\", \"lane_width\": " << lane_width << "}";
+  return o.str();
+}
+
+}  // namespace cgp
