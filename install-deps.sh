@@ -13,6 +13,8 @@ packages=(
   nlohmann-json3-dev                     # scene files, reports
   libgtest-dev libgmock-dev              # tests
   libbenchmark-dev                       # benchmarks
+  libosmesa6-dev                         # Mesa llvmpipe/softpipe, the peer bench/llvmpipe measures against
+  chromium                               # headless browser check of the profile's HTML report (tests)
 )
 
 missing=()

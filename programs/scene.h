@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -40,6 +41,8 @@ struct Geometry {
   std::string obj_path;        ///< when shape == "obj"
   int rings = 40, sides = 20;  ///< torus patch columns x rows; sphere slices x stacks
   float ring_radius = 6.0f, tube_radius = 2.0f;  ///< torusInfo = (M, N)
+  float sphere_radius = 6.0f;  ///< shape "sphere"
+  float obj_fit_radius = 6.0f; ///< shape "obj": > 0 centres the mesh and scales it to this bounding radius; 0 keeps it as is
 };
 
 /// A 2D texture: procedural brick normal map, or an image file (a normal map, or a height field
@@ -62,14 +65,18 @@ struct CubeSpec {
   tex::CubeEncoding encoding = tex::CubeEncoding::Toolkit;
   bool mipmaps = false;
   tex::NormalizeMethod method = tex::NormalizeMethod::CubeMap;
+  uint8_t math = 0;          ///< with method == Math: a tex::MathNormalize (textures/normalizers.h), 0 = float
+  bool renormalize = false;  ///< normalize again after the cube lookup
   tex::SamplerState sampler{.min_filter = tex::Filter::Linear, .mag_filter = tex::Filter::Linear,
                             .wrap_s = tex::Wrap::ClampToEdge, .wrap_t = tex::Wrap::ClampToEdge};
 };
 
-/// The Toolkit's animation: frame N of its light or eye motion.
+/// The Toolkit's animation: frame N of its light or eye motion (programs/README.md has the formulas).
+/// When kind != "none", render() replaces the animated values (light_position, or camera.eye and
+/// eye_position) by those of frame `frame`, starting from light_angle / the Toolkit's start values.
 struct Animation {
   std::string kind = "none";  ///< "none", "light-orbit" (21/22), "light-orbit-sweep" (23), "eye-orbit" (24)
-  int frame = 0;
+  int frame = 0;              ///< 0 … 10 000 000
 };
 
 struct Scene {
@@ -118,7 +125,14 @@ struct RenderResult {
   cgp::FrameStats stats;
   cgp::DumpBuffers dumps;
   cgp::Explanation explanation;
+  /// Every name `--dump` accepts for this scene: "depth", the fragment Input binding names and the
+  /// names the fragment program records. Filled by render() (may be empty: the CLI then lists
+  /// "depth", "color" and the explanation's varyings). Added for the CLI (programs/main.cpp).
+  std::vector<std::string> dump_names;
 };
+
+/// The scene with its animation applied for animation.frame (a copy; kind "none": unchanged).
+Scene apply_animation(const Scene&);
 
 /// Render a scene (validated first). Throws SceneError / tex::Error / cgp::Error on bad input.
 RenderResult render(const Scene&, const RenderOptions& = {});
@@ -130,5 +144,22 @@ struct ProgramPair {
   std::string vertex, fragment;
 };
 std::vector<ProgramPair> program_pairs();
+
+/// A scene prepared once (validated, animation applied, textures, geometry, thread pool) and
+/// rendered any number of times: what render() does per call, for benchmarks and frame sequences.
+class Renderer {
+ public:
+  explicit Renderer(const Scene&, const RenderOptions& = {});
+  ~Renderer();
+  Renderer(Renderer&&) noexcept;
+  Renderer& operator=(Renderer&&) noexcept;
+  RenderResult render();
+  cgp::Explanation explain() const;
+  const Scene& scene() const;  ///< with the animation applied
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace cgprog

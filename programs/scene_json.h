@@ -14,11 +14,13 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "programs/scene.h"
+#include "textures/normalizers.h"
 
 namespace cgprog {
 
@@ -59,6 +61,7 @@ const std::vector<tex::Kernel>& all_kernels();
 const std::vector<tex::Border>& all_borders();
 const std::vector<tex::Green>& all_greens();
 const std::vector<tex::CubeEncoding>& all_cube_encodings();
+const std::vector<tex::MathNormalize>& all_math_normalizers();
 const std::vector<cgp::CullFace>& all_cull_faces();
 const std::vector<cgp::LaneMode>& all_lane_modes();
 

@@ -1,7 +1,11 @@
 # textures/: texture storage, samplers, normalization cube maps, normal maps, image I/O.
-# OpenImageIO is linked PRIVATE: it is used only inside this folder.
+# OpenImageIO is linked PRIVATE: it is used only inside this folder (image_io.cpp).
 add_library(cgpipe_textures STATIC
   texture.cpp
+  sampler.cpp
+  normcube.cpp
+  normalmap.cpp
+  image_io.cpp
 )
 add_library(cgpipe::textures ALIAS cgpipe_textures)
 target_include_directories(cgpipe_textures PUBLIC

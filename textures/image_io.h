@@ -17,6 +17,7 @@ namespace tex {
 struct ImageData {
   int width = 0, height = 0, channels = 0;
   std::vector<float> pixels;
+  std::vector<std::string> channel_names;  ///< as the file names them ("R", "G", "depth.Z" …)
   float at(int x, int y, int c) const { return pixels[(static_cast<size_t>(y) * width + x) * channels + c]; }
 };
 

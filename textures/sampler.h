@@ -60,6 +60,10 @@ struct SamplerCube {
   const TextureCube* texture = nullptr;  ///< may be null unless method == CubeMap
   SamplerState state{.min_filter = Filter::Linear, .wrap_s = Wrap::ClampToEdge, .wrap_t = Wrap::ClampToEdge};
   NormalizeMethod method = NormalizeMethod::CubeMap;
+  /// With method == Math: which math normalization (textures/normalizers.h; 0 = MathNormalize::Float).
+  uint8_t math = 0;
+  /// After a cube lookup: expand, normalize in float, range-compress again (a profiler method).
+  bool renormalize = false;
   int unit = 0;
 };
 

@@ -1,0 +1,270 @@
+// Pipeline<VP, FP>: the draw call (vertex stage, assembly, setup and binning on the caller's
+// thread; tiles in parallel), and explain(). Included from pipeline.h.
+//
+// Stage split, as in llvmpipe: setup.h turns primitives into per-tile bins (lp_setup/lp_scene),
+// raster.h consumes one tile's bin (lp_rast). Each draw completes before it returns.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "counters.h"
+#include "pipeline.h"
+#include "raster.h"
+#include "setup.h"
+#include "varyings.h"
+
+namespace cgp {
+
+namespace detail {
+
+/// Primitive assembly: calls emit(i0, i1, i2) (positions in `seq`) for each triangle of one run
+/// of vertices (a strip/fan between primitive restarts). GL orders: strips alternate winding
+/// (odd triangles i+1, i, i+2), fans (0, i+1, i+2), quads (a,b,c,d) -> (a,b,c), (a,c,d), quad
+/// strips quad k = (2k, 2k+1, 2k+3, 2k+2) split the same way.
+template <class Seq, class Emit>
+void assemble_run(Topology topo, const Seq& seq, size_t n, Emit&& emit) {
+  switch (topo) {
+    case Topology::Triangles:
+      for (size_t i = 0; i + 2 < n; i += 3) emit(seq(i), seq(i + 1), seq(i + 2));
+      break;
+    case Topology::TriangleStrip:
+      for (size_t i = 0; i + 2 < n; ++i) {
+        if (i & 1) emit(seq(i + 1), seq(i), seq(i + 2));
+        else emit(seq(i), seq(i + 1), seq(i + 2));
+      }
+      break;
+    case Topology::TriangleFan:
+      for (size_t i = 1; i + 1 < n; ++i) emit(seq(0), seq(i), seq(i + 1));
+      break;
+    case Topology::Quads:
+      for (size_t i = 0; i + 3 < n; i += 4) {
+        emit(seq(i), seq(i + 1), seq(i + 2));
+        emit(seq(i), seq(i + 2), seq(i + 3));
+      }
+      break;
+    case Topology::QuadStrip:
+      for (size_t k = 0; 2 * k + 3 < n; ++k) {
+        const auto a = seq(2 * k), b = seq(2 * k + 1), c = seq(2 * k + 3), d = seq(2 * k + 2);
+        emit(a, b, c);
+        emit(a, c, d);
+      }
+      break;
+  }
+}
+
+template <class Emit>
+void assemble(Topology topo, size_t vertex_count, std::span<const uint32_t> indices, Emit&& emit) {
+  if (indices.empty()) {
+    assemble_run(topo, [](size_t i) { return static_cast<uint32_t>(i); }, vertex_count, emit);
+    return;
+  }
+  size_t start = 0;
+  for (size_t i = 0; i <= indices.size(); ++i) {
+    if (i == indices.size() || indices[i] == kPrimitiveRestart) {
+      const uint32_t* base = indices.data() + start;
+      assemble_run(topo, [base](size_t k) { return base[k]; }, i - start, emit);
+      start = i + 1;
+    }
+  }
+}
+
+inline const char* to_string(Topology t) {
+  switch (t) {
+    case Topology::Triangles: return "triangles";
+    case Topology::TriangleStrip: return "triangle_strip";
+    case Topology::TriangleFan: return "triangle_fan";
+    case Topology::Quads: return "quads";
+    case Topology::QuadStrip: return "quad_strip";
+  }
+  return "?";
+}
+inline const char* to_string(CullFace c) {
+  switch (c) {
+    case CullFace::None: return "none";
+    case CullFace::Back: return "back";
+    case CullFace::Front: return "front";
+    case CullFace::FrontAndBack: return "front_and_back";
+  }
+  return "?";
+}
+inline const char* to_string(CompareFunc f) {
+  constexpr const char* n[] = {"never", "less", "equal", "lequal", "greater", "notequal", "gequal", "always"};
+  return n[static_cast<int>(f)];
+}
+
+inline double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+template <class VP, class FP, class L, bool kDepth, bool kDump>
+void raster_tiles(const TriangleSetup<VaryingLayout<VP, FP>::K>& su,
+                  const RasterShared<VaryingLayout<VP, FP>::K>& sh, const typename FP::Uniforms& fu,
+                  ThreadPool* pool, FrameStats& total) {
+  const auto& tiles = su.active_tiles();
+  std::vector<FrameStats> per(tiles.size());
+  auto job = [&](int j) {
+    const TextureCounters before = thread_texture_counters();
+    TileRaster<VP, FP, L, kDepth, kDump> r(sh, fu, per[static_cast<size_t>(j)]);
+    r.run_tile(tiles[static_cast<size_t>(j)]);
+    const TextureCounters& after = thread_texture_counters();
+    FrameStats& s = per[static_cast<size_t>(j)];
+    for (int u = 0; u < TextureCounters::kUnits; ++u) {
+      s.texture_calls[u] += after.calls[u] - before.calls[u];
+      s.texel_fetches[u] += after.texels[u] - before.texels[u];
+    }
+  };
+  const int n = static_cast<int>(tiles.size());
+  if (pool) pool->parallel_for(n, job);
+  else
+    for (int j = 0; j < n; ++j) job(j);
+  for (const auto& s : per) total += s;
+}
+
+template <class VP, class FP, class L, bool kDepth>
+void raster_dispatch_dump(const TriangleSetup<VaryingLayout<VP, FP>::K>& su,
+                          const RasterShared<VaryingLayout<VP, FP>::K>& sh, const typename FP::Uniforms& fu,
+                          ThreadPool* pool, FrameStats& total) {
+  if (sh.dump) raster_tiles<VP, FP, L, kDepth, true>(su, sh, fu, pool, total);
+  else raster_tiles<VP, FP, L, kDepth, false>(su, sh, fu, pool, total);
+}
+
+template <class VP, class FP, class L>
+void raster_dispatch(const TriangleSetup<VaryingLayout<VP, FP>::K>& su,
+                     const RasterShared<VaryingLayout<VP, FP>::K>& sh, const typename FP::Uniforms& fu,
+                     ThreadPool* pool, FrameStats& total) {
+  if (sh.depth) raster_dispatch_dump<VP, FP, L, true>(su, sh, fu, pool, total);
+  else raster_dispatch_dump<VP, FP, L, false>(su, sh, fu, pool, total);
+}
+
+}  // namespace detail
+
+template <class VP, class FP>
+void Pipeline<VP, FP>::draw(Framebuffer& fb, const RasterState& state, std::span<const VertexIn> vertices,
+                            std::span<const uint32_t> indices, const typename VP::Uniforms& vu,
+                            const typename FP::Uniforms& fu, const DrawOptions& options) {
+  using Layout = detail::VaryingLayout<VP, FP>;
+  constexpr int K = Layout::K;
+  constexpr int S = 4 + K;
+  FrameStats st;
+  st.draws = 1;
+
+  // Vertex fetch + vertex program (L = float, one vertex at a time): clip position + K varyings.
+  auto t0 = std::chrono::steady_clock::now();
+  std::vector<float> vdata(vertices.size() * S);
+  for (size_t i = 0; i < vertices.size(); ++i) {
+    const auto out = VP::template main<float>(vertices[i], vu);
+    Layout::extract(out, &vdata[i * S], &vdata[i * S + 4]);
+  }
+  st.ms_vertex = detail::ms_since(t0);
+
+  // Primitive assembly, culling, clipping, setup, binning.
+  t0 = std::chrono::steady_clock::now();
+  detail::TriangleSetup<K> su(fb, state);
+  const size_t nv = vertices.size();
+  detail::assemble(state.topology, nv, indices, [&](uint32_t a, uint32_t b, uint32_t c) {
+    if (a >= nv || b >= nv || c >= nv) {
+      ++st.triangles_in;
+      ++st.triangles_bad_index;
+      return;
+    }
+    su.add(&vdata[a * S], &vdata[b * S], &vdata[c * S], st);
+  });
+  su.bin(st);
+  st.ms_setup_bin = detail::ms_since(t0);
+
+  // Tiles in parallel.
+  t0 = std::chrono::steady_clock::now();
+  const bool depth = state.depth_test && fb.depth() != nullptr;  // GL: no depth buffer, no test
+  detail::DumpShared dump;
+  detail::RasterShared<K> sh{&su, fb.rgba8(), fb.rgba32f(), depth ? fb.depth() : nullptr,
+                             fb.width(), fb.height(), state.depth_func, state.depth_write,
+                             options.dumps ? &dump : nullptr};
+  size_t first_new = 0;
+  if (options.dumps) {
+    dump.d = options.dumps;
+    dump.W = fb.width();
+    dump.H = fb.height();
+    dump.d->buffers.reserve(dump.d->buffers.size() + dump.d->requested.size() + 1);
+    first_new = dump.d->buffers.size();
+    for (int j = 0; j < Layout::kInputs; ++j)
+      if (dump.requested(Layout::fname[j]))
+        if (auto* b = dump.find_or_create(Layout::fname[j], Layout::fcomp[j]))
+          dump.vars.push_back({b, Layout::offset[j], Layout::fcomp[j]});
+  }
+  if (!su.active_tiles().empty()) {
+    if (options.lanes == LaneMode::Scalar)
+      detail::raster_dispatch<VP, FP, cg::ScalarLanes<4>>(su, sh, fu, options.pool, st);
+    else
+      detail::raster_dispatch<VP, FP, cg::SimdLanes<cg::kNativeLanes>>(su, sh, fu, options.pool, st);
+  }
+  if (options.dumps) {
+    DumpBuffers& d = *options.dumps;
+    // Buffers first seen in this draw: in the order of `requested` (deterministic for any threads).
+    std::stable_sort(d.buffers.begin() + static_cast<std::ptrdiff_t>(first_new), d.buffers.end(),
+                     [&](const DumpBuffers::Buffer& a, const DumpBuffers::Buffer& b) {
+                       auto pos = [&](const std::string& n) {
+                         return std::find(d.requested.begin(), d.requested.end(), n) - d.requested.begin();
+                       };
+                       return pos(a.name) < pos(b.name);
+                     });
+    if (fb.depth() && dump.requested("depth")) {
+      DumpBuffers::Buffer* db = nullptr;
+      for (auto& b : d.buffers)
+        if (b.name == "depth") db = &b;
+      if (!db) {
+        d.buffers.push_back({"depth", 1, {}});
+        db = &d.buffers.back();
+      }
+      db->components = 1;
+      db->data.assign(fb.depth(), fb.depth() + static_cast<size_t>(fb.width()) * fb.height());
+    }
+  }
+  st.ms_raster_shade = detail::ms_since(t0);
+  if (options.stats) *options.stats += st;
+}
+
+template <class VP, class FP>
+Explanation Pipeline<VP, FP>::explain(const RasterState& state, const Framebuffer& fb) {
+  return explain(state, fb, LaneMode::Simd);
+}
+
+template <class VP, class FP>
+Explanation Pipeline<VP, FP>::explain(const RasterState& state, const Framebuffer& fb, LaneMode lanes) {
+  using Layout = detail::VaryingLayout<VP, FP>;
+  Explanation e;
+  const bool depth = state.depth_test && fb.depth() != nullptr;
+  const std::string size = std::to_string(fb.width()) + "x" + std::to_string(fb.height());
+  e.stages.push_back("vertex fetch");
+  e.stages.push_back("vertex program (1 vertex per call)");
+  e.stages.push_back(std::string("primitive assembly (") + detail::to_string(state.topology) + ")");
+  if (state.cull != CullFace::None)
+    e.stages.push_back(std::string("face culling (") + detail::to_string(state.cull) + ", front " +
+                       (state.front == FrontFace::CCW ? "ccw" : "cw") + ")");
+  e.stages.push_back("clipping (near, far, guard band +-16384 px)");
+  e.stages.push_back("perspective divide and viewport");
+  e.stages.push_back("fixed-point setup (8 sub-pixel bits, top-left fill rule)");
+  e.stages.push_back("binning (64x64 tiles)");
+  e.stages.push_back("rasterization (16x16 and 4x4 blocks, 2x2 quads)");
+  if (depth)
+    e.stages.push_back(std::string("early depth test (") + detail::to_string(state.depth_func) +
+                       (state.depth_write ? ", write on)" : ", write off)"));
+  if (Layout::K > 0) e.stages.push_back("perspective-correct interpolation");
+  e.stages.push_back("fragment program");
+  e.stages.push_back(fb.rgba32f() ? "colour write (RGBA8 and RGBA32F)" : "colour write (RGBA8)");
+  for (int j = 0; j < Layout::kInputs; ++j)
+    e.varyings.push_back(std::string(Layout::fname[j]) + " (" + cg::semantic_name(Layout::fsem[j]) + ", " +
+                         std::to_string(Layout::fcomp[j]) + (Layout::fcomp[j] == 1 ? " float)" : " floats)"));
+  e.interpolated_floats = Layout::K;
+  e.buffers.push_back("color RGBA8 " + size);
+  if (fb.rgba32f()) e.buffers.push_back("color RGBA32F " + size);
+  if (fb.depth()) e.buffers.push_back("depth D32F " + size + (depth ? "" : " (test off)"));
+  e.lane_width = lanes == LaneMode::Scalar ? 4 : cg::kNativeLanes;
+  e.lanes = lanes == LaneMode::Scalar ? "Scalar (4 lanes, reference)"
+                                      : "Simd (" + std::to_string(cg::kNativeLanes) + " lanes)";
+  return e;
+}
+
+}  // namespace cgp

@@ -1,0 +1,844 @@
+#include "programs/profile.h"
+
+#include <linux/perf_event.h>
+#include <sys/ioctl.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cerrno>
+#include <csignal>
+#include <cstring>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <numeric>
+#include <sstream>
+
+#include "textures/image_io.h"
+#include "textures/normalizers.h"
+#include "textures/sampler.h"
+
+namespace cgprog {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+
+// ---- method specs ---------------------------------------------------------------------------
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : s) {
+    if (c == sep) {
+      out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+
+std::string cube_label(const CubeSpec& c) {
+  std::string l = "cube:" + std::to_string(c.size) + ":" +
+                  std::string(c.sampler.mag_filter == tex::Filter::Nearest ? "nearest" : "linear") + ":" +
+                  std::string(tex::to_string(c.format)) + ":" +
+                  std::string(c.encoding == tex::CubeEncoding::Toolkit ? "toolkit" : "round") + ":" +
+                  std::string(tex::to_string(c.sampler.precision));
+  if (c.sampler.seamless) l += ":seamless";
+  if (c.renormalize) l += ":renorm";
+  return l;
+}
+
+MethodSpec math_method(tex::MathNormalize m) {
+  MethodSpec s;
+  s.cube.method = tex::NormalizeMethod::Math;
+  s.cube.math = static_cast<uint8_t>(m);
+  s.label = "math:" + std::string(tex::to_string(m));
+  return s;
+}
+
+MethodSpec parse_one(const std::string& item) {
+  const auto parts = split(item, ':');
+  tex::MathNormalize m{};
+  if (parts.size() == 1 && tex::parse(parts[0], m)) return math_method(m);
+  if (parts[0] == "math") {
+    if (parts.size() != 2 || !tex::parse(parts[1], m))
+      throw SceneError("--methods: unknown math method '" + item +
+                       "'; valid: float, reference, rsqrt, rsqrt-newton, bit-trick, half, fixed, none");
+    return math_method(m);
+  }
+  if (parts[0] != "cube")
+    throw SceneError("--methods: unknown method '" + item + "'; expected cube:SIZE[:options] or math:NAME");
+  MethodSpec s;
+  s.cube.method = tex::NormalizeMethod::CubeMap;
+  if (parts.size() < 2) throw SceneError("--methods: '" + item + "' needs a face size, e.g. cube:32");
+  char* end = nullptr;
+  const long size = std::strtol(parts[1].c_str(), &end, 10);
+  if (parts[1].empty() || *end != '\0' || size < 1 || size > 4096)
+    throw SceneError("--methods: cube face size in '" + item + "' must be 1..4096");
+  s.cube.size = static_cast<int>(size);
+  for (size_t i = 2; i < parts.size(); ++i) {
+    const std::string& p = parts[i];
+    tex::Format f{};
+    tex::Precision pr{};
+    if (p == "nearest" || p == "linear") {
+      s.cube.sampler.min_filter = s.cube.sampler.mag_filter = p == "nearest" ? tex::Filter::Nearest : tex::Filter::Linear;
+    } else if (p == "toolkit") {
+      s.cube.encoding = tex::CubeEncoding::Toolkit;
+    } else if (p == "round") {
+      s.cube.encoding = tex::CubeEncoding::Nearest;
+    } else if (p == "seamless") {
+      s.cube.sampler.seamless = true;
+    } else if (p == "renorm") {
+      s.cube.renormalize = true;
+    } else if (tex::parse(p, pr)) {
+      s.cube.sampler.precision = pr;
+    } else if (tex::parse(p, f) && (f == tex::Format::RGB8 || f == tex::Format::RGB16 || f == tex::Format::RGB32F)) {
+      s.cube.format = f;
+    } else {
+      throw SceneError("--methods: unknown cube option '" + p + "' in '" + item +
+                       "'; valid: nearest, linear, rgb8, rgb16, rgb32f, toolkit, round, exact, hardware, "
+                       "seamless, renorm");
+    }
+  }
+  if (s.cube.encoding == tex::CubeEncoding::Toolkit && s.cube.format != tex::Format::RGB8)
+    s.cube.encoding = tex::CubeEncoding::Nearest;  // the Toolkit formula is defined for bytes only
+  s.label = cube_label(s.cube);
+  return s;
+}
+
+// ---- statistics -----------------------------------------------------------------------------
+
+struct Summary {
+  double max = 0, mean = 0, rms = 0, p99 = 0, p999 = 0;
+  size_t count = 0, nonfinite = 0;
+};
+
+Summary summarize(std::vector<double> v) {
+  Summary s;
+  std::vector<double> finite;
+  finite.reserve(v.size());
+  for (double x : v) {
+    if (std::isfinite(x)) finite.push_back(x);
+    else ++s.nonfinite;
+  }
+  s.count = finite.size();
+  if (finite.empty()) return s;
+  double sum = 0, sq = 0;
+  for (double x : finite) sum += x, sq += x * x;
+  s.mean = sum / finite.size();
+  s.rms = std::sqrt(sq / finite.size());
+  std::sort(finite.begin(), finite.end());
+  auto q = [&](double p) { return finite[std::min(finite.size() - 1, static_cast<size_t>(p * (finite.size() - 1) + 0.5))]; };
+  s.max = finite.back();
+  s.p99 = q(0.99);
+  s.p999 = q(0.999);
+  return s;
+}
+
+json to_json(const Summary& s) {
+  return {{"max", s.max}, {"mean", s.mean}, {"rms", s.rms}, {"p99", s.p99}, {"p99_9", s.p999},
+          {"count", s.count}, {"nonfinite", s.nonfinite}};
+}
+
+struct Timing {
+  double median = 0, min = 0, max = 0, q1 = 0, q3 = 0;
+  int samples = 0;
+};
+Timing timing_of(std::vector<double> v) {
+  Timing t;
+  if (v.empty()) return t;
+  std::sort(v.begin(), v.end());
+  auto q = [&](double p) {
+    const double pos = p * (v.size() - 1);
+    const size_t i = static_cast<size_t>(pos);
+    const double f = pos - i;
+    return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
+  };
+  t.median = q(0.5), t.min = v.front(), t.max = v.back(), t.q1 = q(0.25), t.q3 = q(0.75);
+  t.samples = static_cast<int>(v.size());
+  return t;
+}
+json to_json(const Timing& t) {
+  return {{"median", t.median}, {"min", t.min}, {"max", t.max}, {"q1", t.q1}, {"q3", t.q3}, {"samples", t.samples}};
+}
+
+// ---- instructions retired -------------------------------------------------------------------
+
+struct InstructionCounter {
+  int fd = -1;
+  std::string why_not;
+  InstructionCounter() {
+    perf_event_attr attr{};
+    attr.type = PERF_TYPE_HARDWARE;
+    attr.size = sizeof(attr);
+    attr.config = PERF_COUNT_HW_INSTRUCTIONS;
+    attr.disabled = 1;
+    attr.exclude_kernel = 1;
+    attr.exclude_hv = 1;
+    fd = static_cast<int>(syscall(SYS_perf_event_open, &attr, 0, -1, -1, 0));
+    if (fd < 0) why_not = std::string("perf_event_open: ") + std::strerror(errno);
+  }
+  ~InstructionCounter() {
+    if (fd >= 0) close(fd);
+  }
+  InstructionCounter(const InstructionCounter&) = delete;
+  InstructionCounter& operator=(const InstructionCounter&) = delete;
+  void start() {
+    if (fd < 0) return;
+    ioctl(fd, PERF_EVENT_IOC_RESET, 0);
+    ioctl(fd, PERF_EVENT_IOC_ENABLE, 0);
+  }
+  long long stop() {
+    if (fd < 0) return -1;
+    ioctl(fd, PERF_EVENT_IOC_DISABLE, 0);
+    long long v = 0;
+    if (read(fd, &v, sizeof v) != sizeof v) return -1;
+    return v;
+  }
+};
+
+// ---- helpers --------------------------------------------------------------------------------
+
+void write_text_atomic(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.parent_path() / ("." + path.filename().string() + ".tmp");
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    if (!f) throw tex::Error("cannot write '" + path.string() + "': cannot create a file in its folder");
+    f << text;
+    f.flush();
+    if (!f) {
+      f.close();
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw tex::Error("cannot write '" + path.string() + "': write failed (disk full?)");
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw tex::Error("cannot write '" + path.string() + "': " + ec.message());
+  }
+}
+
+std::string base64(const std::string& in) {
+  static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((in.size() + 2) / 3 * 4);
+  size_t i = 0;
+  for (; i + 2 < in.size(); i += 3) {
+    const uint32_t v = (uint8_t(in[i]) << 16) | (uint8_t(in[i + 1]) << 8) | uint8_t(in[i + 2]);
+    out += k[v >> 18], out += k[(v >> 12) & 63], out += k[(v >> 6) & 63], out += k[v & 63];
+  }
+  if (i + 1 == in.size()) {
+    const uint32_t v = uint8_t(in[i]) << 16;
+    out += k[v >> 18], out += k[(v >> 12) & 63], out += "==";
+  } else if (i + 2 == in.size()) {
+    const uint32_t v = (uint8_t(in[i]) << 16) | (uint8_t(in[i + 1]) << 8);
+    out += k[v >> 18], out += k[(v >> 12) & 63], out += k[(v >> 6) & 63], out += '=';
+  }
+  return out;
+}
+
+std::string read_file(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+std::string html_escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    switch (c) {
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      case '&': o += "&amp;"; break;
+      case '"': o += "&quot;"; break;
+      default: o += c;
+    }
+  }
+  return o;
+}
+
+std::string fmt(double v, int prec = 4) {
+  if (!std::isfinite(v)) return v > 0 ? "inf" : (v < 0 ? "-inf" : "nan");
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*g", prec, v);
+  return b;
+}
+
+std::string safe_name(std::string s) {
+  for (char& c : s)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-') c = '_';
+  return s;
+}
+
+std::string machine_description() {
+  std::ifstream f("/proc/cpuinfo");
+  std::string line, model = "unknown CPU";
+  while (std::getline(f, line))
+    if (line.rfind("model name", 0) == 0) {
+      model = line.substr(line.find(':') + 2);
+      break;
+    }
+  return model + ", " + std::to_string(cgp::default_thread_count()) + " threads, " +
+         std::to_string(cg::kNativeLanes) + " SIMD lanes, g++ " + __VERSION__;
+}
+
+/// Heat-map colour for an angular error in degrees: log scale 1e-4° (dark blue) .. 10° (yellow).
+std::array<uint8_t, 3> heat(double degrees) {
+  if (!std::isfinite(degrees)) return {255, 0, 255};
+  const double t = std::clamp((std::log10(std::max(degrees, 1e-6)) + 4.0) / 5.0, 0.0, 1.0);
+  static const double stops[5][3] = {{13, 8, 135}, {126, 3, 168}, {204, 71, 120}, {248, 149, 64}, {240, 249, 33}};
+  const double x = t * 4;
+  const int i = std::min(3, static_cast<int>(x));
+  const double f = x - i;
+  std::array<uint8_t, 3> c{};
+  for (int k = 0; k < 3; ++k) c[k] = static_cast<uint8_t>(stops[i][k] * (1 - f) + stops[i + 1][k] * f + 0.5);
+  return c;
+}
+
+/// Max-pool a per-pixel value image (row 0 at the bottom) down to at most `limit` pixels a side.
+struct Pooled {
+  int w = 0, h = 0, factor = 1;
+};
+Pooled pooled_size(int w, int h, int limit) {
+  Pooled p;
+  p.factor = std::max(1, (std::max(w, h) + limit - 1) / limit);
+  p.w = (w + p.factor - 1) / p.factor;
+  p.h = (h + p.factor - 1) / p.factor;
+  return p;
+}
+
+struct SiteVectors {
+  std::string name;
+  std::vector<float> x, y, z;   ///< covered pixels only
+  std::vector<int> pixel;       ///< pixel index of each vector
+};
+
+struct MethodResult {
+  MethodSpec method;
+  std::vector<Summary> angular, length;  ///< per site
+  std::vector<std::string> heatmaps;     ///< per site: image file name under img/
+  std::string diff_image;
+  double image_max = 0, image_mean = 0, image_share = 0, psnr = INFINITY;
+  Timing frame_ns_1, frame_ns_all, normalize_ns;
+  double texels_per_vector = 0, bytes_per_vector = 0, footprint_bytes = 0;
+  double instructions_per_vector = -1;
+  uint64_t fragments = 0;
+};
+
+struct SceneResult {
+  std::string scene;
+  std::vector<std::string> sites;
+  uint64_t covered = 0;
+  std::vector<MethodResult> methods;
+};
+
+tex::SamplerCube sampler_for(const CubeSpec& c, const tex::TextureCube* cube) {
+  tex::SamplerCube s;
+  s.texture = cube;
+  s.state = c.sampler;
+  s.method = c.method;
+  s.math = c.math;
+  s.renormalize = c.renormalize;
+  s.unit = 1;
+  return s;
+}
+
+/// Run the sampler on every vector (batches of 16 lanes, the tail padded) and return expand(result).
+void evaluate(const tex::SamplerCube& s, const SiteVectors& v, std::vector<float>& nx, std::vector<float>& ny,
+              std::vector<float>& nz) {
+  const size_t n = v.x.size();
+  nx.resize(n), ny.resize(n), nz.resize(n);
+  constexpr int B = 16;
+  alignas(64) float x[B], y[B], z[B], out[4 * B];
+  for (size_t i = 0; i < n; i += B) {
+    const int m = static_cast<int>(std::min<size_t>(B, n - i));
+    for (int k = 0; k < B; ++k) {
+      const size_t j = i + std::min(k, m - 1);
+      x[k] = v.x[j], y[k] = v.y[j], z[k] = v.z[j];
+    }
+    tex::sampleCube(s, x, y, z, B, out);
+    for (int k = 0; k < m; ++k) {
+      // expand() exactly as the programs do it: (c - 0.5) * 2 in float.
+      nx[i + k] = (out[k] - 0.5f) * 2.0f;
+      ny[i + k] = (out[B + k] - 0.5f) * 2.0f;
+      nz[i + k] = (out[2 * B + k] - 0.5f) * 2.0f;
+    }
+  }
+}
+
+double angle_deg(double ax, double ay, double az, double bx, double by, double bz) {
+  const double cx = ay * bz - az * by, cy = az * bx - ax * bz, cz = ax * by - ay * bx;
+  const double s = std::sqrt(cx * cx + cy * cy + cz * cz), c = ax * bx + ay * by + az * bz;
+  return std::atan2(s, c) * (180.0 / M_PI);
+}
+
+double frame_ms(const cgp::FrameStats& s) { return s.ms_vertex + s.ms_setup_bin + s.ms_raster_shade; }
+
+}  // namespace
+
+void profile_interrupt() { g_interrupted.store(true); }
+
+std::vector<MethodSpec> parse_methods(const std::string& list) {
+  std::vector<MethodSpec> out;
+  for (const auto& item : split(list, ',')) {
+    if (item.empty()) continue;
+    if (item == "default") {
+      for (auto& m : default_methods()) out.push_back(m);
+      continue;
+    }
+    out.push_back(parse_one(item));
+  }
+  if (out.empty()) throw SceneError("--methods: empty method list");
+  return out;
+}
+
+std::vector<MethodSpec> default_methods() {
+  return parse_methods(
+      "cube:32:linear:rgb8:toolkit,cube:32:nearest:rgb8:toolkit,cube:32:linear:rgb8:toolkit:hardware,"
+      "cube:32:linear:rgb8:round,cube:32:linear:rgb8:toolkit:renorm,cube:128:linear:rgb8:round,"
+      "cube:512:linear:rgb16,math:float,math:reference,math:rsqrt,math:rsqrt-newton,math:bit-trick,math:half,"
+      "math:fixed,math:none");
+}
+
+std::vector<std::string> profile_sites(const Scene& scene) {
+  // The varyings a fragment program passes to texCUBE: in every Chapter 8 program these are its
+  // float3 inputs (the light and half-angle vectors); the float2 input is the normal-map texcoord.
+  std::vector<std::string> sites;
+  const cgp::Explanation e = explain(scene);
+  for (const std::string& v : e.varyings) {
+    if (v.find(", 3 floats)") == std::string::npos) continue;
+    sites.push_back(v.substr(0, v.find(' ')));
+  }
+  return sites;
+}
+
+int run_profile(const ProfileOptions& opt) {
+  if (opt.size < 1 || opt.size > cgp::kMaxFramebufferSize)
+    throw SceneError("--size must be 1.." + std::to_string(cgp::kMaxFramebufferSize) + ", got " +
+                     std::to_string(opt.size));
+  if (opt.repeats < 1 || opt.repeats > 1000) throw SceneError("--repeats must be 1..1000");
+  const std::vector<MethodSpec> methods = opt.methods.empty() ? default_methods() : opt.methods;
+  std::vector<std::string> scene_names = opt.scenes;
+  if (scene_names.empty()) scene_names = builtin_scene_names();
+
+  const fs::path dir = opt.out_dir;
+  std::error_code ec;
+  fs::create_directories(dir / "img", ec);
+  if (ec) throw tex::Error("cannot create output folder '" + (dir / "img").string() + "': " + ec.message());
+
+  const int all_threads = opt.threads < 0 ? cgp::default_thread_count() : opt.threads;
+  std::vector<SceneResult> results;
+  int rows = 0;
+  InstructionCounter counter;
+  const auto t_start = std::chrono::steady_clock::now();
+
+  for (size_t si = 0; si < scene_names.size() && !g_interrupted; ++si) {
+    Scene base = builtin_scene(scene_names[si]);
+    base.width = base.height = opt.size;
+    std::vector<std::string> sites = profile_sites(base);
+    if (sites.empty()) {
+      if (!opt.scenes.empty())
+        throw SceneError("scene '" + scene_names[si] + "' has no normalization site to profile");
+      continue;  // nothing to compare in this scene: leave it out
+    }
+    SceneResult sr;
+    sr.scene = base.name;
+    sr.sites = sites;
+
+    // Reference pass: record the vectors at every site, keep the reference image.
+    Scene ref_scene = base;
+    ref_scene.normalize_cube.method = tex::NormalizeMethod::Reference;
+    RenderOptions ro;
+    ro.threads = all_threads;
+    ro.dumps = sites;
+    const RenderResult ref = render(ref_scene, ro);
+    const int W = ref.framebuffer.width(), H = ref.framebuffer.height();
+    std::vector<SiteVectors> vecs(sites.size());
+    for (size_t k = 0; k < sites.size(); ++k) {
+      vecs[k].name = sites[k];
+      const cgp::DumpBuffers::Buffer* buf = nullptr;
+      for (const auto& b : ref.dumps.buffers)
+        if (b.name == sites[k]) buf = &b;
+      if (!buf || buf->components < 3) throw SceneError("profile: the renderer did not capture '" + sites[k] + "'");
+      for (int p = 0; p < W * H; ++p) {
+        const float* d = &buf->data[static_cast<size_t>(p) * buf->components];
+        if (d[0] == 0.0f && d[1] == 0.0f && d[2] == 0.0f) continue;  // not drawn
+        vecs[k].x.push_back(d[0]), vecs[k].y.push_back(d[1]), vecs[k].z.push_back(d[2]);
+        vecs[k].pixel.push_back(p);
+      }
+    }
+    sr.covered = vecs[0].x.size();
+    // The double-precision normalization of each recorded vector.
+    std::vector<std::vector<std::array<double, 3>>> exact(sites.size());
+    for (size_t k = 0; k < sites.size(); ++k)
+      for (size_t i = 0; i < vecs[k].x.size(); ++i) {
+        const double x = vecs[k].x[i], y = vecs[k].y[i], z = vecs[k].z[i];
+        const double l = std::sqrt(x * x + y * y + z * z);
+        exact[k].push_back({x / l, y / l, z / l});
+      }
+
+    for (size_t mi = 0; mi < methods.size() && !g_interrupted; ++mi) {
+      const MethodSpec& m = methods[mi];
+      if (opt.progress) {
+        const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+        std::fprintf(stderr, "\rprofile: %s [%zu/%zu] %-44s %6.1f s", sr.scene.c_str(), mi + 1, methods.size(),
+                     m.label.c_str(), el);
+        std::fflush(stderr);
+      }
+      MethodResult mr;
+      mr.method = m;
+      tex::TextureCube cube;
+      if (m.cube.method == tex::NormalizeMethod::CubeMap)
+        cube = tex::make_normalization_cube(m.cube.size, m.cube.format, m.cube.encoding, m.cube.mipmaps);
+      const tex::SamplerCube sampler = sampler_for(m.cube, m.cube.method == tex::NormalizeMethod::CubeMap ? &cube : nullptr);
+      if (m.cube.method == tex::NormalizeMethod::CubeMap)
+        mr.footprint_bytes = 6.0 * m.cube.size * m.cube.size * tex::bytes_per_texel(m.cube.format);
+
+      // Errors per site, on exactly the recorded vectors.
+      std::vector<float> nx, ny, nz;
+      for (size_t k = 0; k < sites.size(); ++k) {
+        evaluate(sampler, vecs[k], nx, ny, nz);
+        std::vector<double> ang(nx.size()), len(nx.size());
+        std::vector<double> pixel_err(static_cast<size_t>(W) * H, -1.0);
+        for (size_t i = 0; i < nx.size(); ++i) {
+          const auto& r = exact[k][i];
+          ang[i] = angle_deg(nx[i], ny[i], nz[i], r[0], r[1], r[2]);
+          len[i] = std::sqrt(double(nx[i]) * nx[i] + double(ny[i]) * ny[i] + double(nz[i]) * nz[i]) - 1.0;
+          pixel_err[vecs[k].pixel[i]] = ang[i];
+        }
+        for (double& l : len) l = std::fabs(l);
+        mr.angular.push_back(summarize(ang));
+        mr.length.push_back(summarize(len));
+        // Heat map, max-pooled to at most 256 pixels a side.
+        const Pooled p = pooled_size(W, H, 256);
+        std::vector<uint8_t> img(static_cast<size_t>(p.w) * p.h * 3, 40);
+        for (int y = 0; y < p.h; ++y)
+          for (int x = 0; x < p.w; ++x) {
+            double e = -1;
+            for (int yy = y * p.factor; yy < std::min(H, (y + 1) * p.factor); ++yy)
+              for (int xx = x * p.factor; xx < std::min(W, (x + 1) * p.factor); ++xx) {
+                const double v = pixel_err[static_cast<size_t>(yy) * W + xx];
+                if (!std::isfinite(v)) e = INFINITY;
+                else if (v > e) e = v;
+              }
+            if (e < 0) continue;
+            const auto c = heat(e);
+            std::copy(c.begin(), c.end(), &img[(static_cast<size_t>(y) * p.w + x) * 3]);
+          }
+        const std::string file = safe_name(sr.scene + "_" + m.label + "_" + sites[k]) + ".png";
+        tex::write_png8((dir / "img" / file).string(), p.w, p.h, 3, img.data(), true);
+        mr.heatmaps.push_back(file);
+      }
+
+      // Micro-benchmark of the normalization alone, on the vectors of every site.
+      {
+        std::vector<double> ns;
+        const size_t total = [&] {
+          size_t t = 0;
+          for (const auto& v : vecs) t += v.x.size();
+          return t;
+        }();
+        cgp::TextureCounters before = cgp::thread_texture_counters();
+        for (size_t k = 0; k < sites.size(); ++k) evaluate(sampler, vecs[k], nx, ny, nz);
+        const cgp::TextureCounters after = cgp::thread_texture_counters();
+        const double texels = static_cast<double>(after.texels[1] - before.texels[1]);
+        mr.texels_per_vector = total ? texels / total : 0;
+        mr.bytes_per_vector = m.cube.method == tex::NormalizeMethod::CubeMap
+                                  ? mr.texels_per_vector * tex::bytes_per_texel(m.cube.format)
+                                  : 0.0;
+        if (opt.timing) {
+          for (int r = 0; r < opt.repeats; ++r) {
+            const auto t0 = std::chrono::steady_clock::now();
+            for (size_t k = 0; k < sites.size(); ++k) evaluate(sampler, vecs[k], nx, ny, nz);
+            const auto t1 = std::chrono::steady_clock::now();
+            ns.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() / std::max<size_t>(1, total));
+          }
+          mr.normalize_ns = timing_of(ns);
+          counter.start();
+          for (size_t k = 0; k < sites.size(); ++k) evaluate(sampler, vecs[k], nx, ny, nz);
+          const long long ins = counter.stop();
+          if (ins >= 0 && total) mr.instructions_per_vector = static_cast<double>(ins) / total;
+        }
+      }
+
+      // Whole frames: the image against the reference, and frame time per fragment.
+      Scene s = base;
+      s.normalize_cube = m.cube;
+      RenderOptions fo;
+      fo.threads = all_threads;
+      RenderResult rr = render(s, fo);
+      mr.fragments = rr.stats.fragments_shaded;
+      {
+        const uint8_t* a = rr.framebuffer.rgba8();
+        const uint8_t* b = ref.framebuffer.rgba8();
+        double sum = 0, sq = 0;
+        int mx = 0;
+        size_t differ = 0;
+        const Pooled p = pooled_size(W, H, 256);
+        std::vector<uint8_t> img(static_cast<size_t>(p.w) * p.h * 3, 0);
+        for (int y = 0; y < H; ++y)
+          for (int x = 0; x < W; ++x) {
+            const size_t i = static_cast<size_t>(y) * W + x;
+            int pm = 0;
+            for (int c = 0; c < 3; ++c) {
+              const int d = std::abs(int(a[i * 4 + c]) - int(b[i * 4 + c]));
+              sq += double(d) * d;
+              pm = std::max(pm, d);
+              uint8_t& o = img[(static_cast<size_t>(y / p.factor) * p.w + x / p.factor) * 3 + c];
+              o = static_cast<uint8_t>(std::max<int>(o, std::min(255, d * 16)));
+            }
+            sum += pm;
+            mx = std::max(mx, pm);
+            if (pm) ++differ;
+          }
+        mr.image_max = mx;
+        mr.image_mean = sum / (double(W) * H);
+        mr.image_share = double(differ) / (double(W) * H);
+        const double mse = sq / (3.0 * W * H);
+        mr.psnr = mse > 0 ? 10.0 * std::log10(255.0 * 255.0 / mse) : INFINITY;
+        mr.diff_image = safe_name(sr.scene + "_" + m.label) + "_diff.png";
+        tex::write_png8((dir / "img" / mr.diff_image).string(), p.w, p.h, 3, img.data(), true);
+      }
+      if (opt.timing) {
+        for (int threads : {1, all_threads}) {
+          std::vector<double> ns;
+          RenderOptions to;
+          to.threads = threads;
+          for (int r = 0; r < opt.repeats && !g_interrupted; ++r) {
+            const RenderResult t = render(s, to);
+            ns.push_back(frame_ms(t.stats) * 1e6 / std::max<uint64_t>(1, t.stats.fragments_shaded));
+          }
+          (threads == 1 ? mr.frame_ns_1 : mr.frame_ns_all) = timing_of(ns);
+          if (all_threads == 1) {
+            mr.frame_ns_all = mr.frame_ns_1;
+            break;
+          }
+        }
+      }
+      sr.methods.push_back(std::move(mr));
+      ++rows;
+    }
+    results.push_back(std::move(sr));
+  }
+  if (opt.progress) std::fprintf(stderr, "\n");
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+
+  // ---- JSON and CSV ---------------------------------------------------------------------------
+  json j;
+  j["machine"] = machine_description();
+  j["size"] = opt.size;
+  j["repeats"] = opt.repeats;
+  j["threads_all"] = all_threads;
+  j["elapsed_s"] = elapsed;
+  j["interrupted"] = g_interrupted.load();
+  j["instructions"] = counter.fd >= 0 ? "perf_event_open: instructions retired, user space"
+                                      : "unavailable (" + counter.why_not + ")";
+  j["frame_time"] = "vertex + setup/bin + raster/shade stage times of the draw, per fragment shaded";
+  std::ostringstream csv;
+  csv << "scene,method,site,angle_max_deg,angle_mean_deg,angle_rms_deg,angle_p99_deg,angle_p99_9_deg,"
+         "length_err_max,length_err_mean,nonfinite,image_max_levels,image_mean_levels,image_share_differ,psnr_db,"
+         "frame_ns_per_frag_1t,frame_ns_per_frag_all,normalize_ns_per_vec,texels_per_vec,bytes_per_vec,"
+         "instructions_per_vec\n";
+  for (const auto& sr : results) {
+    json js;
+    js["scene"] = sr.scene;
+    js["sites"] = sr.sites;
+    js["covered_pixels"] = sr.covered;
+    for (const auto& mr : sr.methods) {
+      json jm;
+      jm["method"] = mr.method.label;
+      for (size_t k = 0; k < sr.sites.size(); ++k) {
+        jm["sites"][sr.sites[k]] = {{"angular_error_deg", to_json(mr.angular[k])},
+                                    {"length_error", to_json(mr.length[k])},
+                                    {"heatmap", "img/" + mr.heatmaps[k]}};
+        csv << sr.scene << ',' << mr.method.label << ',' << sr.sites[k] << ',' << fmt(mr.angular[k].max, 9) << ','
+            << fmt(mr.angular[k].mean, 9) << ',' << fmt(mr.angular[k].rms, 9) << ',' << fmt(mr.angular[k].p99, 9)
+            << ',' << fmt(mr.angular[k].p999, 9) << ',' << fmt(mr.length[k].max, 9) << ','
+            << fmt(mr.length[k].mean, 9) << ',' << mr.angular[k].nonfinite << ',' << mr.image_max << ','
+            << fmt(mr.image_mean, 9) << ',' << fmt(mr.image_share, 9) << ',' << fmt(mr.psnr, 9) << ','
+            << fmt(mr.frame_ns_1.median, 6) << ',' << fmt(mr.frame_ns_all.median, 6) << ','
+            << fmt(mr.normalize_ns.median, 6) << ',' << fmt(mr.texels_per_vector, 6) << ','
+            << fmt(mr.bytes_per_vector, 6) << ',' << fmt(mr.instructions_per_vector, 6) << '\n';
+      }
+      jm["image"] = {{"max_levels", mr.image_max}, {"mean_levels", mr.image_mean},
+                     {"share_differ", mr.image_share}, {"psnr_db", std::isfinite(mr.psnr) ? json(mr.psnr) : json("inf")},
+                     {"diff_image", "img/" + mr.diff_image}};
+      jm["frame_ns_per_fragment"] = {{"threads_1", to_json(mr.frame_ns_1)}, {"threads_all", to_json(mr.frame_ns_all)}};
+      jm["normalize_ns_per_vector"] = to_json(mr.normalize_ns);
+      jm["texels_per_vector"] = mr.texels_per_vector;
+      jm["bytes_per_vector"] = mr.bytes_per_vector;
+      jm["texture_footprint_bytes"] = mr.footprint_bytes;
+      jm["instructions_per_vector"] = mr.instructions_per_vector >= 0 ? json(mr.instructions_per_vector) : json(nullptr);
+      jm["fragments_shaded"] = mr.fragments;
+      js["methods"].push_back(jm);
+    }
+    j["scenes"].push_back(js);
+  }
+  write_text_atomic(dir / "profile.json", j.dump(2) + "\n");
+  write_text_atomic(dir / "profile.csv", csv.str());
+
+  // ---- HTML ---------------------------------------------------------------------------------
+  std::ostringstream h;
+  h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>cgpipe normalization profile</title>\n"
+       "<style>body{font:14px system-ui,sans-serif;margin:1.5em;color:#222}table{border-collapse:collapse;margin:1em 0}"
+       "td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}th{background:#eee}td.l{text-align:left}"
+       ".pareto{font-weight:bold}figure{display:inline-block;margin:4px;text-align:center;font-size:11px}"
+       "img{image-rendering:pixelated;width:192px;height:192px;border:1px solid #999}</style></head><body>\n"
+       "<h1>Normalization cube map vs math normalize</h1>\n<p>Machine: "
+    << html_escape(machine_description()) << ". Framebuffer " << opt.size << "&times;" << opt.size << ", "
+    << opt.repeats << " repeats, all threads = " << all_threads << ". Instructions: "
+    << html_escape(j["instructions"].get<std::string>()) << ". Took " << fmt(elapsed, 3) << " s"
+    << (g_interrupted ? " (interrupted: partial results)" : "") << ".</p>\n"
+    << "<p>Angular error: degrees between expand(texCUBE(v)) as the program sees it and the double-precision "
+       "normalize(v), over every covered pixel's interpolated vector. Frame time: ns per fragment shaded "
+       "(median [min&ndash;max]). Image: 8-bit levels against the render with the reference normalization.</p>\n";
+  int plot_id = 0;
+  for (const auto& sr : results) {
+    h << "<h2>" << html_escape(sr.scene) << "</h2>\n<p>" << sr.covered << " covered pixels; sites: ";
+    for (const auto& s : sr.sites) h << "<code>" << html_escape(s) << "</code> ";
+    h << "</p>\n";
+    // Pareto front on (frame time all threads, mean angular error of the first site).
+    const size_t n = sr.methods.size();
+    std::vector<double> tx(n), ey(n);
+    for (size_t i = 0; i < n; ++i) {
+      tx[i] = opt.timing ? sr.methods[i].frame_ns_all.median : sr.methods[i].normalize_ns.median;
+      double e = 0;
+      for (const auto& a : sr.methods[i].angular) e = std::max(e, a.mean);
+      ey[i] = e;
+    }
+    std::vector<bool> pareto(n, true);
+    for (size_t i = 0; i < n; ++i)
+      for (size_t k = 0; k < n; ++k)
+        if (k != i && tx[k] <= tx[i] && ey[k] <= ey[i] && (tx[k] < tx[i] || ey[k] < ey[i])) pareto[i] = false;
+    // SVG scatter: x = time (linear), y = log10 error.
+    const double W = 640, H = 360, L = 60, R = 20, T = 20, B = 40;
+    double xmin = INFINITY, xmax = -INFINITY, ymin = INFINITY, ymax = -INFINITY;
+    for (size_t i = 0; i < n; ++i) {
+      xmin = std::min(xmin, tx[i]), xmax = std::max(xmax, tx[i]);
+      const double ly = std::log10(std::max(ey[i], 1e-9));
+      ymin = std::min(ymin, ly), ymax = std::max(ymax, ly);
+    }
+    if (!(xmax > xmin)) xmax = xmin + 1;
+    ymin = std::floor(ymin), ymax = std::ceil(ymax);
+    if (!(ymax > ymin)) ymax = ymin + 1;
+    auto px = [&](double x) { return L + (x - xmin) / (xmax - xmin) * (W - L - R); };
+    auto py = [&](double e) { return T + (ymax - std::log10(std::max(e, 1e-9))) / (ymax - ymin) * (H - T - B); };
+    h << "<svg id=\"plot" << plot_id++ << "\" class=\"plot\" xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W
+      << "\" height=\"" << H << "\" viewBox=\"0 0 " << W << ' ' << H << "\">\n<rect x=\"" << L << "\" y=\"" << T
+      << "\" width=\"" << W - L - R << "\" height=\"" << H - T - B << "\" fill=\"#fafafa\" stroke=\"#999\"/>\n";
+    for (double e = ymin; e <= ymax; e += 1)
+      h << "<text x=\"" << L - 6 << "\" y=\"" << py(std::pow(10, e)) + 4 << "\" font-size=\"11\" text-anchor=\"end\">1e"
+        << static_cast<int>(e) << "&#176;</text>\n";
+    h << "<text x=\"" << (W + L) / 2 << "\" y=\"" << H - 8 << "\" font-size=\"12\" text-anchor=\"middle\">"
+      << (opt.timing ? "frame time, ns per fragment (all threads)" : "normalize ns per vector") << ": "
+      << fmt(xmin) << " &#8211; " << fmt(xmax) << "</text>\n";
+    h << "<text x=\"14\" y=\"" << (H - B + T) / 2 << "\" font-size=\"12\" transform=\"rotate(-90 14 " << (H - B + T) / 2
+      << ")\" text-anchor=\"middle\">mean angular error (log)</text>\n";
+    std::vector<size_t> front;
+    for (size_t i = 0; i < n; ++i)
+      if (pareto[i]) front.push_back(i);
+    std::sort(front.begin(), front.end(), [&](size_t a, size_t b) { return tx[a] < tx[b]; });
+    h << "<polyline class=\"pareto-front\" fill=\"none\" stroke=\"#d62728\" stroke-width=\"1.5\" points=\"";
+    for (size_t i : front) h << px(tx[i]) << ',' << py(ey[i]) << ' ';
+    h << "\"/>\n";
+    for (size_t i = 0; i < n; ++i)
+      h << "<circle class=\"point\" cx=\"" << px(tx[i]) << "\" cy=\"" << py(ey[i]) << "\" r=\"4\" fill=\""
+        << (pareto[i] ? "#d62728" : "#1f77b4") << "\"><title>" << html_escape(sr.methods[i].method.label) << ": "
+        << fmt(ey[i]) << "&#176;, " << fmt(tx[i]) << " ns</title></circle>\n<text x=\"" << px(tx[i]) + 6 << "\" y=\""
+        << py(ey[i]) - 4 << "\" font-size=\"9\">" << html_escape(sr.methods[i].method.label) << "</text>\n";
+    h << "</svg>\n";
+    // Table.
+    h << "<table class=\"results\"><tr><th>method</th>";
+    for (const auto& s : sr.sites)
+      h << "<th>" << html_escape(s) << "<br>max&#176;</th><th>mean&#176;</th><th>RMS&#176;</th><th>p99&#176;</th><th>"
+           "p99.9&#176;</th><th>|len&minus;1| max</th>";
+    h << "<th>image max</th><th>mean</th><th>differ</th><th>PSNR dB</th><th>frame ns/frag 1 thread</th><th>all "
+         "threads</th><th>normalize ns/vec</th><th>texels/vec</th><th>bytes/vec</th><th>instr/vec</th></tr>\n";
+    for (size_t i = 0; i < n; ++i) {
+      const auto& mr = sr.methods[i];
+      h << "<tr><td class=\"l" << (pareto[i] ? " pareto" : "") << "\">" << html_escape(mr.method.label)
+        << (pareto[i] ? " &#9733;" : "") << "</td>";
+      for (size_t k = 0; k < sr.sites.size(); ++k)
+        h << "<td>" << fmt(mr.angular[k].max) << "</td><td>" << fmt(mr.angular[k].mean) << "</td><td>"
+          << fmt(mr.angular[k].rms) << "</td><td>" << fmt(mr.angular[k].p99) << "</td><td>" << fmt(mr.angular[k].p999)
+          << "</td><td>" << fmt(mr.length[k].max) << "</td>";
+      auto t = [&](const Timing& tm) {
+        return fmt(tm.median, 3) + " [" + fmt(tm.min, 3) + "&ndash;" + fmt(tm.max, 3) + "]";
+      };
+      h << "<td>" << mr.image_max << "</td><td>" << fmt(mr.image_mean, 3) << "</td><td>"
+        << fmt(100 * mr.image_share, 3) << "%</td><td>" << fmt(mr.psnr, 4) << "</td><td>" << t(mr.frame_ns_1)
+        << "</td><td>" << t(mr.frame_ns_all) << "</td><td>" << t(mr.normalize_ns) << "</td><td>"
+        << fmt(mr.texels_per_vector, 3) << "</td><td>" << fmt(mr.bytes_per_vector, 3) << "</td><td>"
+        << (mr.instructions_per_vector >= 0 ? fmt(mr.instructions_per_vector, 4) : "n/a") << "</td></tr>\n";
+    }
+    h << "</table>\n<details><summary>Error heat maps (angular error per pixel, log scale 1e-4&#176; blue &#8594; "
+         "10&#176; yellow, max-pooled) and colour difference against the reference (&times;16)</summary>\n";
+    for (const auto& mr : sr.methods) {
+      h << "<div>";
+      for (size_t k = 0; k < sr.sites.size(); ++k)
+        h << "<figure><img alt=\"" << html_escape(mr.method.label + " " + sr.sites[k]) << "\" src=\"data:image/png;base64,"
+          << base64(read_file(dir / "img" / mr.heatmaps[k])) << "\"><figcaption>" << html_escape(mr.method.label)
+          << "<br>" << html_escape(sr.sites[k]) << "</figcaption></figure>";
+      h << "<figure><img alt=\"" << html_escape(mr.method.label) << " difference\" src=\"data:image/png;base64,"
+        << base64(read_file(dir / "img" / mr.diff_image)) << "\"><figcaption>" << html_escape(mr.method.label)
+        << "<br>colour difference</figcaption></figure></div>\n";
+    }
+    h << "</details>\n";
+  }
+  h << "<script>\n// Self-check for headless browsers: the report is complete when every plot has points and\n"
+       "// every table has rows.\n(function(){var plots=document.querySelectorAll('svg.plot');"
+       "var tables=document.querySelectorAll('table.results');var ok=plots.length>0&&plots.length==tables.length;"
+       "plots.forEach(function(p){if(!p.querySelector('circle.point'))ok=false;});"
+       "tables.forEach(function(t){if(t.rows.length<2)ok=false;});"
+       "document.body.setAttribute('data-report-ok',ok?'yes':'no');})();\n</script>\n</body></html>\n";
+  write_text_atomic(dir / "index.html", h.str());
+  return rows;
+}
+
+namespace {
+void on_profile_sigint(int) { profile_interrupt(); }
+}  // namespace
+
+void add_profile_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("profile", "Normalization cube map vs math normalize: error against run time");
+  auto opt = std::make_shared<ProfileOptions>();
+  auto methods = std::make_shared<std::string>("default");
+  cmd->add_option("scenes", opt->scenes, "Scenes to profile (default: every built-in scene with a texCUBE site)");
+  cmd->add_option("--size", opt->size, "Framebuffer width = height")->check(CLI::Range(1, cgp::kMaxFramebufferSize));
+  cmd->add_option("--methods", *methods, "Comma-separated methods, or 'default' (see programs/CLI.md)");
+  cmd->add_option("--repeats", opt->repeats, "Timed frames per method and thread count")->check(CLI::Range(1, 1000));
+  cmd->add_option("--threads", opt->threads, "Thread count for the 'all threads' timings (-1: every core)");
+  cmd->add_option("-o,--output", opt->out_dir, "Output folder (profile.json, profile.csv, index.html)");
+  cmd->callback([opt, methods] {
+    ProfileOptions o = *opt;
+    o.methods = parse_methods(*methods);
+    o.progress = isatty(2);
+    for (const auto& s : o.scenes) builtin_scene(s);  // unknown names: an error listing the valid ones
+    std::signal(SIGINT, on_profile_sigint);
+    const int rows = run_profile(o);
+    std::signal(SIGINT, SIG_DFL);
+    std::printf("profile: %d rows written to %s/index.html (and profile.json, profile.csv)\n", rows,
+                o.out_dir.c_str());
+    if (g_interrupted) throw CLI::RuntimeError(130);
+  });
+}
+
+}  // namespace cgprog

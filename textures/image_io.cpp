@@ -1,0 +1,157 @@
+// Image reading and writing through OpenImageIO (the only file of cgpipe that includes it).
+//
+// Writers: create "<dir>/.<name>.XXXXXX.tmp" with mkstemps, write it with the ImageOutput chosen
+// from the FINAL name's extension, then rename() it over the destination; on any failure the
+// temporary file is removed and the destination is left as it was.
+#include "textures/image_io.h"
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+
+namespace tex {
+
+namespace {
+
+std::string one_line(std::string s) {
+  while (!s.empty() && (s.back() == '\n' || s.back() == '\r' || s.back() == ' ')) s.pop_back();
+  for (size_t p; (p = s.find('\n')) != std::string::npos;) s.replace(p, 1, "; ");
+  return s.empty() ? std::string("unknown error") : s;
+}
+
+[[noreturn]] void read_error(const std::string& path, const std::string& why) {
+  throw Error("cannot read image '" + path + "': " + one_line(why));
+}
+[[noreturn]] void write_error(const std::string& path, const std::string& why) {
+  throw Error("cannot write image '" + path + "': " + one_line(why));
+}
+
+/// Writes `spec` from `data` (type `type`, interleaved, rows top first unless bottom_up) to `path`
+/// through a temporary file and a rename.
+void write_atomic(const std::string& path, const OIIO::ImageSpec& spec, OIIO::TypeDesc type, const void* data,
+                  bool bottom_up) {
+  namespace fs = std::filesystem;
+  const fs::path dest(path);
+  if (dest.filename().empty()) write_error(path, "no file name");
+  auto out = OIIO::ImageOutput::create(path);
+  if (!out) write_error(path, OIIO::geterror());
+  const fs::path dir = dest.has_parent_path() ? dest.parent_path() : fs::path(".");
+  std::string tmp_name(".");  // built by appending: GCC 12 warns falsely on "." + string
+  tmp_name.append(dest.filename().string()).append(".XXXXXX.tmp");
+  std::string tmp = (dir / tmp_name).string();
+  const int fd = mkstemps(tmp.data(), 4);
+  if (fd < 0) write_error(path, "cannot create a temporary file in '" + dir.string() + "': " + std::strerror(errno));
+  fchmod(fd, 0644);
+  close(fd);
+  auto fail = [&](const std::string& why) {
+    out.reset();
+    std::remove(tmp.c_str());
+    write_error(path, why);
+  };
+  if (!out->open(tmp, spec)) fail(out->geterror());
+  const auto xstride = static_cast<OIIO::stride_t>(type.size()) * spec.nchannels;
+  const auto ystride = xstride * spec.width;
+  const char* base = static_cast<const char*>(data);
+  bool ok;
+  if (bottom_up) ok = out->write_image(type, base + (spec.height - 1) * ystride, xstride, -ystride);
+  else ok = out->write_image(type, base, xstride, ystride);
+  if (!ok) fail(out->geterror());
+  if (!out->close()) fail(out->geterror());
+  out.reset();
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string why = std::strerror(errno);
+    std::remove(tmp.c_str());
+    write_error(path, why);
+  }
+}
+
+void check_args(const std::string& path, int width, int height, int channels, const void* data) {
+  if (width < 1 || height < 1 || width > kMaxTextureSize * 4 || height > kMaxTextureSize * 4)
+    write_error(path, "bad size " + std::to_string(width) + "x" + std::to_string(height));
+  if (channels < 1 || channels > 4) write_error(path, std::to_string(channels) + " channels (PNG takes 1 to 4)");
+  if (data == nullptr) write_error(path, "no pixel data");
+}
+
+}  // namespace
+
+ImageData read_image(const std::string& path, const ReadLimits& limits) {
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) read_error(path, OIIO::geterror());
+  const OIIO::ImageSpec& spec = in->spec();
+  if (spec.deep) read_error(path, "deep images are not supported");
+  const int64_t pixels = static_cast<int64_t>(spec.width) * spec.height * std::max(1, spec.depth);
+  if (spec.width < 1 || spec.height < 1 || spec.nchannels < 1 || spec.nchannels > 1024)
+    read_error(path, "bad header: " + std::to_string(spec.width) + "x" + std::to_string(spec.height) + ", " +
+                         std::to_string(spec.nchannels) + " channels");
+  if (pixels > limits.max_pixels || spec.depth > 1)
+    read_error(path, std::to_string(spec.width) + "x" + std::to_string(spec.height) + " pixels exceeds the limit of " +
+                         std::to_string(limits.max_pixels) + " pixels");
+  ImageData img;
+  img.width = spec.width;
+  img.height = spec.height;
+  img.channels = spec.nchannels;
+  img.channel_names.assign(spec.channelnames.begin(), spec.channelnames.end());
+  img.channel_names.resize(static_cast<size_t>(img.channels));
+  img.pixels.resize(static_cast<size_t>(pixels) * static_cast<size_t>(img.channels));
+  if (!in->read_image(0, 0, 0, img.channels, OIIO::TypeDesc::FLOAT, img.pixels.data()))
+    read_error(path, in->geterror());
+  if (in->has_error()) read_error(path, in->geterror());
+  in->close();
+  return img;
+}
+
+void write_png8(const std::string& path, int width, int height, int channels, const uint8_t* data, bool bottom_up) {
+  check_args(path, width, height, channels, data);
+  const OIIO::ImageSpec spec(width, height, channels, OIIO::TypeDesc::UINT8);
+  write_atomic(path, spec, OIIO::TypeDesc::UINT8, data, bottom_up);
+}
+
+void write_png16(const std::string& path, int width, int height, int channels, const uint16_t* data,
+                 bool bottom_up) {
+  check_args(path, width, height, channels, data);
+  const OIIO::ImageSpec spec(width, height, channels, OIIO::TypeDesc::UINT16);
+  write_atomic(path, spec, OIIO::TypeDesc::UINT16, data, bottom_up);
+}
+
+void write_exr(const std::string& path, int width, int height, const std::vector<ExrLayer>& layers, bool bottom_up,
+               ExrPixel pixel) {
+  if (width < 1 || height < 1 || width > kMaxTextureSize * 4 || height > kMaxTextureSize * 4)
+    write_error(path, "bad size " + std::to_string(width) + "x" + std::to_string(height));
+  std::vector<std::string> names;
+  for (const auto& l : layers) {
+    if (l.channels.empty()) write_error(path, "layer '" + l.name + "' has no channels");
+    if (l.data == nullptr) write_error(path, "layer '" + l.name + "' has no data");
+    for (const auto& c : l.channels) names.push_back(l.name.empty() ? c : l.name + "." + c);
+  }
+  if (names.empty()) write_error(path, "no layers");
+  for (size_t i = 0; i < names.size(); ++i)
+    for (size_t j = i + 1; j < names.size(); ++j)
+      if (names[i] == names[j]) write_error(path, "channel '" + names[i] + "' given twice");
+  const int nc = static_cast<int>(names.size());
+  const size_t npix = static_cast<size_t>(width) * static_cast<size_t>(height);
+  std::vector<float> buf(npix * static_cast<size_t>(nc));
+  int c0 = 0;
+  for (const auto& l : layers) {
+    const int lc = static_cast<int>(l.channels.size());
+    for (size_t p = 0; p < npix; ++p)
+      for (int c = 0; c < lc; ++c) buf[p * nc + c0 + c] = l.data[p * lc + c];
+    c0 += lc;
+  }
+  OIIO::ImageSpec spec(width, height, nc, pixel == ExrPixel::Half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
+  spec.channelnames = names;
+  spec.alpha_channel = -1;
+  for (int c = 0; c < nc; ++c)
+    if (names[c] == "A") spec.alpha_channel = c;
+  spec.attribute("compression", "zip");
+  write_atomic(path, spec, OIIO::TypeDesc::FLOAT, buf.data(), bottom_up);
+}
+
+}  // namespace tex

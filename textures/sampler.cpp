@@ -1,0 +1,669 @@
+// Texture units: LOD, wrap, NEAREST/LINEAR/mipmap filtering of 2D and cube textures, and the
+// normalize-by-math stand-ins for a normalization cube map. See textures/README.md for the rules.
+//
+// Structure: the public entry points switch once per call on format, precision and sRGB, and call
+// a loop templated on them (no virtual calls, no format switch per texel). Per lane only the
+// filter/level choice and the wrap mode branch, both on values constant over the call or the quad.
+#include "textures/sampler.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <type_traits>
+
+#include "pipeline/counters.h"
+#include "textures/normcube.h"
+#include "textures/texel_codec.h"
+#include "textures/texture.h"
+
+namespace tex {
+
+namespace {
+
+constexpr int kMaxLevels = 16;  // 16384 = 2^14: at most 15 levels
+
+struct LevelView {
+  const uint8_t* data = nullptr;
+  int w = 1, h = 1;
+  float fw = 1.0f, fh = 1.0f;
+  bool pow2w = true, pow2h = true;
+};
+
+int fill_levels(const Texture2D& tex, LevelView* views) {
+  const int nl = std::min(tex.levels(), kMaxLevels);
+  for (int l = 0; l < nl; ++l) {
+    const Level& lv = tex.level(l);
+    views[l].data = lv.data.data();
+    views[l].w = lv.width;
+    views[l].h = lv.height;
+    views[l].fw = static_cast<float>(lv.width);
+    views[l].fh = static_cast<float>(lv.height);
+    views[l].pow2w = (lv.width & (lv.width - 1)) == 0;
+    views[l].pow2h = (lv.height & (lv.height - 1)) == 0;
+  }
+  return nl;
+}
+
+// ---- coordinates ------------------------------------------------------------------------------
+
+/// NaN -> 0; ±inf and huge values clamped to ±1e30 so that coordinate * size stays finite.
+inline float sanitize(float c) {
+  if (!(c == c)) return 0.0f;
+  return std::clamp(c, -1e30f, 1e30f);
+}
+
+/// A float that holds an integer (floor's result) to int64 without overflow.
+inline int64_t to_index(float f) {
+  constexpr float kLimit = 4.0e18f;
+  return static_cast<int64_t>(std::clamp(f, -kLimit, kLimit));
+}
+
+/// GL 4.6 Table 8.20 on an integer texel coordinate.
+inline int wrap_index(int64_t i, int size, Wrap mode, bool pow2) {
+  switch (mode) {
+    case Wrap::Repeat:
+      if (pow2) return static_cast<int>(i & (size - 1));
+      return static_cast<int>(((i % size) + size) % size);
+    case Wrap::ClampToEdge: return static_cast<int>(i < 0 ? 0 : (i >= size ? size - 1 : i));
+    case Wrap::MirroredRepeat: {
+      const int64_t two = 2 * static_cast<int64_t>(size);
+      const int64_t m = ((i % two) + two) % two;
+      return static_cast<int>(m < size ? m : two - 1 - m);
+    }
+  }
+  return 0;
+}
+
+struct Axis {
+  int i0, i1;
+  float frac;
+};
+
+/// LINEAR: u = coord * size − 0.5, i0 = floor(u), i1 = i0 + 1 (each wrapped), frac = u − floor(u).
+inline Axis linear_axis(float coord, float fsize, int size, Wrap mode, bool pow2) {
+  const float u = sanitize(coord) * fsize - 0.5f;
+  const float fl = std::floor(u);
+  const int64_t k = to_index(fl);
+  return {wrap_index(k, size, mode, pow2), wrap_index(k + 1, size, mode, pow2), u - fl};
+}
+/// NEAREST: i = floor(coord * size), wrapped.
+inline int nearest_axis(float coord, float fsize, int size, Wrap mode, bool pow2) {
+  return wrap_index(to_index(std::floor(sanitize(coord) * fsize)), size, mode, pow2);
+}
+
+/// Weight quantisation of the Hardware precision: round(frac * 256), half up; frac in [0, 1).
+inline uint32_t quantize_weight(float frac) { return static_cast<uint32_t>(frac * 256.0f + 0.5f); }
+
+// ---- formats ----------------------------------------------------------------------------------
+
+template <Format F> struct Traits;
+#define CGT_TRAITS(F, NC, T)                   \
+  template <> struct Traits<Format::F> {       \
+    static constexpr int nc = NC;              \
+    using type = T;                            \
+  };
+CGT_TRAITS(R8, 1, uint8_t)
+CGT_TRAITS(RG8, 2, uint8_t)
+CGT_TRAITS(RGB8, 3, uint8_t)
+CGT_TRAITS(RGBA8, 4, uint8_t)
+CGT_TRAITS(RGB16, 3, uint16_t)
+CGT_TRAITS(RGBA16, 4, uint16_t)
+CGT_TRAITS(R32F, 1, float)
+CGT_TRAITS(RGB32F, 3, float)
+CGT_TRAITS(RGBA32F, 4, float)
+#undef CGT_TRAITS
+
+/// The per-format, per-precision filtering kernels. kInt: UNORM texels kept as integer codes and
+/// blended in integer (Hardware, no sRGB); otherwise float. kHw: weights quantised to 8 bits.
+template <Format F, bool kHw, bool kSrgb>
+struct FilterKernel {
+  static constexpr int NC = Traits<F>::nc;
+  using T = typename Traits<F>::type;
+  static constexpr bool kFloatTexels = std::is_same_v<T, float>;
+  static constexpr bool hardware = kHw;
+  static constexpr bool kInt = kHw && !kFloatTexels && !kSrgb;
+  static constexpr uint32_t kMaxCode = std::is_same_v<T, uint8_t> ? 255u : 65535u;
+  using Acc = std::conditional_t<kInt, uint32_t, float>;
+  static constexpr int kBpt = NC * static_cast<int>(sizeof(T));
+
+  static const uint8_t* at(const LevelView& L, int x, int y) {
+    return L.data + (static_cast<size_t>(y) * static_cast<size_t>(L.w) + static_cast<size_t>(x)) * kBpt;
+  }
+  static T raw(const uint8_t* p, int c) {
+    T v;
+    std::memcpy(&v, p + c * sizeof(T), sizeof(T));
+    return v;
+  }
+  /// Decoded float value of channel c.
+  static float decode(const uint8_t* p, int c) {
+    const T v = raw(p, c);
+    if constexpr (kFloatTexels) {
+      return v;
+    } else if constexpr (std::is_same_v<T, uint8_t>) {
+      if constexpr (kSrgb) {
+        if (c < 3) return detail::srgb_to_linear_table()[v];
+      }
+      return static_cast<float>(v) / 255.0f;
+    } else {
+      return static_cast<float>(v) / 65535.0f;
+    }
+  }
+  static void fetch(const uint8_t* p, Acc (&r)[4]) {
+    for (int c = 0; c < NC; ++c) {
+      if constexpr (kInt) r[c] = static_cast<uint32_t>(raw(p, c)) << 16;
+      else r[c] = decode(p, c);
+    }
+  }
+
+  static void nearest(const LevelView& L, const SamplerState& st, float s, float t, Acc (&r)[4]) {
+    const int x = nearest_axis(s, L.fw, L.w, st.wrap_s, L.pow2w);
+    const int y = nearest_axis(t, L.fh, L.h, st.wrap_t, L.pow2h);
+    fetch(at(L, x, y), r);
+  }
+
+  /// Bilinear blend of the four texels given their addresses and the axis fractions.
+  static void blend(const uint8_t* p00, const uint8_t* p10, const uint8_t* p01, const uint8_t* p11, float a,
+                    float b, Acc (&r)[4]) {
+    if constexpr (kInt) {
+      // 8-bit weights; every product and sum exact in uint32 (<= 65535 * 65536).
+      const uint32_t a1 = quantize_weight(a), b1 = quantize_weight(b);
+      const uint32_t a0 = 256 - a1, b0 = 256 - b1;
+      for (int c = 0; c < NC; ++c) {
+        const uint32_t lo = raw(p00, c) * a0 + raw(p10, c) * a1;
+        const uint32_t hi = raw(p01, c) * a0 + raw(p11, c) * a1;
+        r[c] = lo * b0 + hi * b1;
+      }
+    } else {
+      if constexpr (kHw) {
+        a = static_cast<float>(quantize_weight(a)) * (1.0f / 256.0f);
+        b = static_cast<float>(quantize_weight(b)) * (1.0f / 256.0f);
+      }
+      const float w00 = (1.0f - a) * (1.0f - b), w10 = a * (1.0f - b), w01 = (1.0f - a) * b, w11 = a * b;
+      for (int c = 0; c < NC; ++c)
+        r[c] = w00 * decode(p00, c) + w10 * decode(p10, c) + w01 * decode(p01, c) + w11 * decode(p11, c);
+    }
+  }
+
+  static void linear(const LevelView& L, const SamplerState& st, float s, float t, Acc (&r)[4]) {
+    const Axis ax = linear_axis(s, L.fw, L.w, st.wrap_s, L.pow2w);
+    const Axis ay = linear_axis(t, L.fh, L.h, st.wrap_t, L.pow2h);
+    blend(at(L, ax.i0, ay.i0), at(L, ax.i1, ay.i0), at(L, ax.i0, ay.i1), at(L, ax.i1, ay.i1), ax.frac, ay.frac, r);
+  }
+
+  static void sample_level(const LevelView& L, const SamplerState& st, bool lin, float s, float t, Acc (&r)[4]) {
+    if (lin) linear(L, st, s, t, r);
+    else nearest(L, st, s, t, r);
+  }
+
+  /// Acc of one level to float.
+  static float finish1(Acc v) {
+    if constexpr (kInt) return static_cast<float>(static_cast<double>(v) / (kMaxCode * 65536.0));
+    else return v;
+  }
+};
+
+// ---- level of detail --------------------------------------------------------------------------
+
+/// What one lane samples: base level d1 (and d2 with weight frac when two levels), LINEAR or not.
+struct LevelChoice {
+  int d1 = 0, d2 = 0;
+  float frac = 0.0f;
+  bool two = false;
+  bool linear = false;
+};
+
+inline bool filter_is_linear(Filter f) {
+  return f == Filter::Linear || f == Filter::LinearMipmapNearest || f == Filter::LinearMipmapLinear;
+}
+inline bool filter_has_mip(Filter f) { return f != Filter::Nearest && f != Filter::Linear; }
+
+/// GL 4.6 §8.14: magnification when lambda <= 0 (c = 0) or lambda is NaN; then mipmap selection.
+inline LevelChoice choose_levels(const SamplerState& st, float lambda, int q) {
+  LevelChoice c;
+  if (!(lambda > 0.0f)) {
+    c.linear = filter_is_linear(st.mag_filter);
+    return c;
+  }
+  const Filter f = st.min_filter;
+  c.linear = filter_is_linear(f);
+  if (f == Filter::Nearest || f == Filter::Linear || q == 0) return c;
+  lambda = std::min(lambda, 64.0f);
+  if (f == Filter::NearestMipmapNearest || f == Filter::LinearMipmapNearest) {
+    const int d = lambda <= 0.5f ? 0 : static_cast<int>(std::ceil(lambda + 0.5f)) - 1;
+    c.d1 = std::min(d, q);
+    return c;
+  }
+  if (lambda >= static_cast<float>(q)) {
+    c.d1 = q;
+    return c;
+  }
+  const float fl = std::floor(lambda);
+  c.d1 = static_cast<int>(fl);
+  c.d2 = c.d1 + 1;
+  c.frac = lambda - fl;
+  c.two = true;
+  return c;
+}
+
+/// lambda = log2(rho) from the differences of a quad (in texel units of the base level).
+inline float quad_lambda(float dudx, float dvdx, float dudy, float dvdy) {
+  const float rx = std::sqrt(dudx * dudx + dvdx * dvdx);
+  const float ry = std::sqrt(dudy * dudy + dvdy * dvdy);
+  return std::log2(std::max(rx, ry));
+}
+
+/// lambda for every lane: per quad from coarse differences when n % 4 == 0, else the explicit lod.
+void lane_lambdas(const float* s, const float* t, int n, float w0, float h0, float lod, float bias, float* lam) {
+  if (n % 4 == 0) {
+    for (int q = 0; q < n; q += 4) {
+      const float l = quad_lambda((s[q + 1] - s[q]) * w0, (t[q + 1] - t[q]) * h0, (s[q + 2] - s[q]) * w0,
+                                  (t[q + 2] - t[q]) * h0) +
+                      bias;
+      lam[q] = lam[q + 1] = lam[q + 2] = lam[q + 3] = l;
+    }
+  } else {
+    for (int i = 0; i < n; ++i) lam[i] = lod + bias;
+  }
+}
+
+inline bool needs_lod(const SamplerState& st, int levels) {
+  // Without mipmaps and with one texel filter for min and mag the LOD cannot change the result.
+  if (levels > 1 && filter_has_mip(st.min_filter)) return true;
+  return filter_is_linear(st.min_filter) != filter_is_linear(st.mag_filter);
+}
+
+/// Sample one lane (2D or one cube face) given its levels and lambda. Writes 4 floats to res.
+template <class K>
+inline void sample_lane(const LevelView* views, int q, const SamplerState& st, float lambda, float s, float t,
+                        float (&res)[4], uint64_t& texels) {
+  using Acc = typename K::Acc;
+  const LevelChoice c = choose_levels(st, lambda, q);
+  Acc a[4] = {};
+  K::sample_level(views[c.d1], st, c.linear, s, t, a);
+  const uint64_t per_level = c.linear ? 4 : 1;
+  res[0] = 0.0f, res[1] = 0.0f, res[2] = 0.0f, res[3] = 1.0f;
+  if (!c.two) {
+    texels += per_level;
+    for (int ch = 0; ch < K::NC; ++ch) res[ch] = K::finish1(a[ch]);
+    return;
+  }
+  texels += 2 * per_level;
+  Acc b[4] = {};
+  K::sample_level(views[c.d2], st, c.linear, s, t, b);
+  if constexpr (K::kInt) {
+    const uint64_t f1 = quantize_weight(c.frac), f0 = 256 - f1;
+    for (int ch = 0; ch < K::NC; ++ch) {
+      const uint64_t v = a[ch] * f0 + b[ch] * f1;
+      res[ch] = static_cast<float>(static_cast<double>(v) / (K::kMaxCode * 16777216.0));
+    }
+  } else {
+    float f = c.frac;
+    if constexpr (K::hardware) f = static_cast<float>(quantize_weight(f)) * (1.0f / 256.0f);
+    for (int ch = 0; ch < K::NC; ++ch) res[ch] = (1.0f - f) * a[ch] + f * b[ch];
+  }
+}
+
+void count(int unit, int n, uint64_t texels) {
+  if (unit < 0 || unit >= cgp::TextureCounters::kUnits) return;
+  auto& ctr = cgp::thread_texture_counters();
+  ctr.calls[unit] += static_cast<uint64_t>(n);
+  ctr.texels[unit] += texels;
+}
+
+template <class K>
+void sample2D_impl(const Texture2D& tex, const SamplerState& st, const float* s, const float* t, int n, float* out,
+                   float lod, uint64_t& texels) {
+  LevelView views[kMaxLevels];
+  const int nl = fill_levels(tex, views);
+  const int q = nl - 1;
+  constexpr int kChunk = 64;
+  float lam[kChunk];
+  for (int base = 0; base < n; base += kChunk) {
+    const int m = std::min(kChunk, n - base);
+    // Chunks are multiples of 4, so quads never straddle a chunk and n % 4 decides as for the whole call.
+    if (needs_lod(st, nl)) {
+      if (n % 4 == 0) lane_lambdas(s + base, t + base, m, views[0].fw, views[0].fh, lod, st.lod_bias, lam);
+      else std::fill(lam, lam + m, lod + st.lod_bias);
+    } else {
+      std::fill(lam, lam + m, 0.0f);
+    }
+    for (int i = 0; i < m; ++i) {
+      float r[4];
+      sample_lane<K>(views, q, st, lam[i], s[base + i], t[base + i], r, texels);
+      for (int c = 0; c < 4; ++c) out[c * n + base + i] = r[c];
+    }
+  }
+}
+
+// ---- cube maps --------------------------------------------------------------------------------
+
+struct FaceST {
+  int face;
+  float s, t;
+};
+
+/// (sc, tc, ma) of a direction on a given face (Table 8.19), ma signed along the face's axis.
+inline void face_axes(int face, float x, float y, float z, float& sc, float& tc, float& ma) {
+  switch (face) {
+    case 0: sc = -z, tc = -y, ma = x; break;
+    case 1: sc = z, tc = -y, ma = -x; break;
+    case 2: sc = x, tc = z, ma = y; break;
+    case 3: sc = x, tc = -z, ma = -y; break;
+    case 4: sc = x, tc = -y, ma = z; break;
+    default: sc = -x, tc = -y, ma = -z; break;
+  }
+}
+
+inline float face_coord(float c, float ma) {
+  const float v = 0.5f * (c / ma + 1.0f);
+  return v == v ? v : 0.5f;
+}
+
+/// (s, t) of a direction projected onto a given face (for the LOD of a quad).
+inline void project_on_face(int face, float x, float y, float z, float& s, float& t) {
+  float sc, tc, ma;
+  face_axes(face, x, y, z, sc, tc, ma);
+  if (!(ma > 0.0f)) {
+    s = t = 0.5f;
+    return;
+  }
+  s = face_coord(sc, ma);
+  t = face_coord(tc, ma);
+}
+
+/// Seamless filtering: the texel (i, j) of face f of a size-N level, where i or j may be −1 or N;
+/// returns false for a corner (both outside), whose value is the average of the other three.
+template <class K>
+bool seamless_texel(const LevelView* all, int level, int f, int i, int j, float (&v)[4]) {
+  const int N = all[f * kMaxLevels + level].w;
+  const bool iout = i < 0 || i >= N, jout = j < 0 || j >= N;
+  if (iout && jout) return false;
+  int face = f;
+  if (iout || jout) {
+    // The direction through the (virtual) texel centre lands on the neighbouring face.
+    const auto d = cube_texel_direction(static_cast<CubeFace>(f), i, j, N);
+    const CubeCoord cc = cube_face_coord(static_cast<float>(d[0]), static_cast<float>(d[1]), static_cast<float>(d[2]));
+    face = cc.face;
+    i = std::clamp(static_cast<int>(std::floor(cc.s * static_cast<float>(N))), 0, N - 1);
+    j = std::clamp(static_cast<int>(std::floor(cc.t * static_cast<float>(N))), 0, N - 1);
+  }
+  const uint8_t* p = K::at(all[face * kMaxLevels + level], i, j);
+  for (int c = 0; c < K::NC; ++c) v[c] = K::decode(p, c);
+  return true;
+}
+
+/// One seamless level lookup (float blend; Hardware quantises the weights). r: NC floats.
+template <class K>
+void seamless_level(const LevelView* all, int level, int face, bool lin, float s, float t, float (&r)[4]) {
+  const LevelView& L = all[face * kMaxLevels + level];
+  const int N = L.w;
+  if (!lin) {
+    const int x = std::clamp(static_cast<int>(std::floor(sanitize(s) * L.fw)), 0, N - 1);
+    const int y = std::clamp(static_cast<int>(std::floor(sanitize(t) * L.fh)), 0, N - 1);
+    const uint8_t* p = K::at(L, x, y);
+    for (int c = 0; c < K::NC; ++c) r[c] = K::decode(p, c);
+    return;
+  }
+  const float u = sanitize(s) * L.fw - 0.5f, w = sanitize(t) * L.fh - 0.5f;
+  const float fu = std::floor(u), fv = std::floor(w);
+  float a = u - fu, b = w - fv;
+  // s, t are in [0, 1], so the footprint is at most one texel outside the face.
+  const int i0 = std::clamp(static_cast<int>(fu), -1, N - 1), j0 = std::clamp(static_cast<int>(fv), -1, N - 1);
+  float tx[4][4] = {};
+  bool ok[4];
+  ok[0] = seamless_texel<K>(all, level, face, i0, j0, tx[0]);
+  ok[1] = seamless_texel<K>(all, level, face, i0 + 1, j0, tx[1]);
+  ok[2] = seamless_texel<K>(all, level, face, i0, j0 + 1, tx[2]);
+  ok[3] = seamless_texel<K>(all, level, face, i0 + 1, j0 + 1, tx[3]);
+  for (int k = 0; k < 4; ++k) {
+    if (ok[k]) continue;
+    for (int c = 0; c < K::NC; ++c) {
+      float sum = 0.0f;
+      for (int o = 0; o < 4; ++o)
+        if (o != k) sum += tx[o][c];
+      tx[k][c] = sum / 3.0f;
+    }
+  }
+  if constexpr (K::hardware) {
+    a = static_cast<float>(quantize_weight(a)) * (1.0f / 256.0f);
+    b = static_cast<float>(quantize_weight(b)) * (1.0f / 256.0f);
+  }
+  const float w00 = (1.0f - a) * (1.0f - b), w10 = a * (1.0f - b), w01 = (1.0f - a) * b, w11 = a * b;
+  for (int c = 0; c < K::NC; ++c) r[c] = w00 * tx[0][c] + w10 * tx[1][c] + w01 * tx[2][c] + w11 * tx[3][c];
+}
+
+template <class K>
+void sampleCube_impl(const TextureCube& cube, const SamplerState& st, const float* x, const float* y,
+                     const float* z, int n, float* out, float lod, uint64_t& texels) {
+  const int nl = std::min(cube.face(0).levels(), kMaxLevels);
+  // views[face * kMaxLevels + level]
+  LevelView views[kMaxLevels * 6];
+  for (int f = 0; f < 6; ++f) fill_levels(cube.face(f), views + f * kMaxLevels);
+  const int q = nl - 1;
+  const float size = static_cast<float>(cube.size());
+  const bool lod_needed = needs_lod(st, nl);
+  for (int i = 0; i < n; ++i) {
+    const CubeCoord cc = cube_face_coord(x[i], y[i], z[i]);
+    float lambda = 0.0f;
+    if (lod_needed) {
+      if (n % 4 == 0) {
+        // Per quad: lanes 0, 1, 2 projected onto the face lane 0 selects.
+        const int b = i & ~3;
+        const CubeCoord c0 = i == b ? cc : cube_face_coord(x[b], y[b], z[b]);
+        float s1, t1, s2, t2;
+        project_on_face(c0.face, x[b + 1], y[b + 1], z[b + 1], s1, t1);
+        project_on_face(c0.face, x[b + 2], y[b + 2], z[b + 2], s2, t2);
+        lambda = quad_lambda((s1 - c0.s) * size, (t1 - c0.t) * size, (s2 - c0.s) * size, (t2 - c0.t) * size) +
+                 st.lod_bias;
+      } else {
+        lambda = lod + st.lod_bias;
+      }
+    }
+    float r[4] = {0.0f, 0.0f, 0.0f, 1.0f};
+    if (!st.seamless) {
+      sample_lane<K>(views + cc.face * kMaxLevels, q, st, lambda, cc.s, cc.t, r, texels);
+    } else {
+      const LevelChoice c = choose_levels(st, lambda, q);
+      float a[4] = {};
+      seamless_level<K>(views, c.d1, cc.face, c.linear, cc.s, cc.t, a);
+      const uint64_t per_level = c.linear ? 4 : 1;
+      if (c.two) {
+        float bb[4] = {};
+        seamless_level<K>(views, c.d2, cc.face, c.linear, cc.s, cc.t, bb);
+        float f = c.frac;
+        if constexpr (K::hardware) f = static_cast<float>(quantize_weight(f)) * (1.0f / 256.0f);
+        for (int ch = 0; ch < K::NC; ++ch) r[ch] = (1.0f - f) * a[ch] + f * bb[ch];
+        texels += 2 * per_level;
+      } else {
+        for (int ch = 0; ch < K::NC; ++ch) r[ch] = a[ch];
+        texels += per_level;
+      }
+    }
+    for (int c = 0; c < 4; ++c) out[c * n + i] = r[c];
+  }
+}
+
+// ---- dispatch ---------------------------------------------------------------------------------
+
+template <template <class> class Run, class... Args>
+void dispatch(Format f, Precision p, bool srgb, Args&&... args) {
+  const bool hw = p == Precision::Hardware;
+  const bool s8 = srgb && bytes_per_channel(f) == 1;
+#define CGT_CASE(F)                                                                           \
+  case Format::F:                                                                             \
+    if (hw) {                                                                                 \
+      if (s8) Run<FilterKernel<Format::F, true, true>>::go(std::forward<Args>(args)...);            \
+      else Run<FilterKernel<Format::F, true, false>>::go(std::forward<Args>(args)...);              \
+    } else {                                                                                  \
+      if (s8) Run<FilterKernel<Format::F, false, true>>::go(std::forward<Args>(args)...);           \
+      else Run<FilterKernel<Format::F, false, false>>::go(std::forward<Args>(args)...);             \
+    }                                                                                         \
+    return;
+  switch (f) {
+    CGT_CASE(R8)
+    CGT_CASE(RG8)
+    CGT_CASE(RGB8)
+    CGT_CASE(RGBA8)
+    CGT_CASE(RGB16)
+    CGT_CASE(RGBA16)
+    CGT_CASE(R32F)
+    CGT_CASE(RGB32F)
+    CGT_CASE(RGBA32F)
+  }
+#undef CGT_CASE
+}
+
+template <class K> struct Run2D {
+  template <class... A> static void go(A&&... a) { sample2D_impl<K>(std::forward<A>(a)...); }
+};
+template <class K> struct RunCube {
+  template <class... A> static void go(A&&... a) { sampleCube_impl<K>(std::forward<A>(a)...); }
+};
+
+void fill_constant(float* out, int n, float r, float g, float b, float a) {
+  std::fill(out, out + n, r);
+  std::fill(out + n, out + 2 * n, g);
+  std::fill(out + 2 * n, out + 3 * n, b);
+  std::fill(out + 3 * n, out + 4 * n, a);
+}
+
+}  // namespace
+
+CubeCoord cube_face_coord(float x, float y, float z) {
+  if (!(x == x) || !(y == y) || !(z == z)) return {4, 0.5f, 0.5f};
+  const float ax = std::fabs(x), ay = std::fabs(y), az = std::fabs(z);
+  int face;
+  float sc, tc, ma;
+  if (az >= ax && az >= ay) {
+    face = z >= 0.0f ? 4 : 5;
+    ma = az;
+    sc = z >= 0.0f ? x : -x;
+    tc = -y;
+  } else if (ay >= ax) {
+    face = y >= 0.0f ? 2 : 3;
+    ma = ay;
+    sc = x;
+    tc = y >= 0.0f ? z : -z;
+  } else {
+    face = x >= 0.0f ? 0 : 1;
+    ma = ax;
+    sc = x >= 0.0f ? -z : z;
+    tc = -y;
+  }
+  if (ma == 0.0f) return {4, 0.5f, 0.5f};
+  return {face, face_coord(sc, ma), face_coord(tc, ma)};
+}
+
+void sample2D(const Sampler2D& sampler, const float* s, const float* t, int n, float* out, float lod) {
+  if (n <= 0) return;
+  if (sampler.texture == nullptr || sampler.texture->levels() == 0) {
+    // An unbound unit samples as GL's incomplete texture: (0, 0, 0, 1).
+    fill_constant(out, n, 0.0f, 0.0f, 0.0f, 1.0f);
+    count(sampler.unit, n, 0);
+    return;
+  }
+  uint64_t texels = 0;
+  dispatch<Run2D>(sampler.texture->format(), sampler.state.precision, sampler.state.srgb, *sampler.texture,
+                  sampler.state, s, t, n, out, lod, texels);
+  count(sampler.unit, n, texels);
+}
+
+void sampleCube(const SamplerCube& sampler, const float* x, const float* y, const float* z, int n, float* out) {
+  sampleCube(sampler, x, y, z, n, out, 0.0f);
+}
+
+void sampleCube(const SamplerCube& sampler, const float* x, const float* y, const float* z, int n, float* out,
+                float lod) {
+  if (n <= 0) return;
+  switch (sampler.method) {
+    case NormalizeMethod::CubeMap: {
+      if (sampler.texture == nullptr || sampler.texture->face(0).levels() == 0) {
+        fill_constant(out, n, 0.0f, 0.0f, 0.0f, 1.0f);
+        count(sampler.unit, n, 0);
+        return;
+      }
+      uint64_t texels = 0;
+      dispatch<RunCube>(sampler.texture->format(), sampler.state.precision, sampler.state.srgb, *sampler.texture,
+                        sampler.state, x, y, z, n, out, lod, texels);
+      count(sampler.unit, n, texels);
+      return;
+    }
+    case NormalizeMethod::Math:
+      for (int i = 0; i < n; ++i) {
+        const float d = x[i] * x[i] + y[i] * y[i] + z[i] * z[i];
+        float nx = 0.0f, ny = 0.0f, nz = 0.0f;
+        if (d != 0.0f) {
+          const float inv = 1.0f / std::sqrt(d);
+          nx = x[i] * inv, ny = y[i] * inv, nz = z[i] * inv;
+        }
+        out[i] = 0.5f * nx + 0.5f;
+        out[n + i] = 0.5f * ny + 0.5f;
+        out[2 * n + i] = 0.5f * nz + 0.5f;
+        out[3 * n + i] = 1.0f;
+      }
+      break;
+    case NormalizeMethod::Reference:
+      for (int i = 0; i < n; ++i) {
+        const double dx = x[i], dy = y[i], dz = z[i];
+        const double d = dx * dx + dy * dy + dz * dz;
+        double nx = 0.0, ny = 0.0, nz = 0.0;
+        if (d != 0.0) {
+          const double len = std::sqrt(d);
+          nx = dx / len, ny = dy / len, nz = dz / len;
+        }
+        out[i] = static_cast<float>(0.5 * nx + 0.5);
+        out[n + i] = static_cast<float>(0.5 * ny + 0.5);
+        out[2 * n + i] = static_cast<float>(0.5 * nz + 0.5);
+        out[3 * n + i] = 1.0f;
+      }
+      break;
+    case NormalizeMethod::None:
+      for (int i = 0; i < n; ++i) {
+        out[i] = 0.5f * x[i] + 0.5f;
+        out[n + i] = 0.5f * y[i] + 0.5f;
+        out[2 * n + i] = 0.5f * z[i] + 0.5f;
+        out[3 * n + i] = 1.0f;
+      }
+      break;
+  }
+  count(sampler.unit, n, 0);
+}
+
+// ---- names ------------------------------------------------------------------------------------
+
+namespace {
+template <class E, size_t N>
+bool parse_in(const std::string_view (&names)[N], std::string_view s, E& e) {
+  for (size_t i = 0; i < N; ++i)
+    if (names[i] == s) {
+      e = static_cast<E>(i);
+      return true;
+    }
+  return false;
+}
+template <class E, size_t N>
+std::string_view name_of(const std::string_view (&names)[N], E e) {
+  const auto i = static_cast<size_t>(e);
+  return i < N ? names[i] : std::string_view("unknown");
+}
+constexpr std::string_view kFilterNames[] = {"nearest",
+                                             "linear",
+                                             "nearest_mipmap_nearest",
+                                             "linear_mipmap_nearest",
+                                             "nearest_mipmap_linear",
+                                             "linear_mipmap_linear"};
+constexpr std::string_view kWrapNames[] = {"repeat", "clamp_to_edge", "mirrored_repeat"};
+constexpr std::string_view kPrecisionNames[] = {"exact", "hardware"};
+constexpr std::string_view kMethodNames[] = {"cubemap", "math", "reference", "none"};
+}  // namespace
+
+std::string_view to_string(Filter e) { return name_of(kFilterNames, e); }
+std::string_view to_string(Wrap e) { return name_of(kWrapNames, e); }
+std::string_view to_string(Precision e) { return name_of(kPrecisionNames, e); }
+std::string_view to_string(NormalizeMethod e) { return name_of(kMethodNames, e); }
+bool parse(std::string_view s, Filter& e) { return parse_in(kFilterNames, s, e); }
+bool parse(std::string_view s, Wrap& e) { return parse_in(kWrapNames, s, e); }
+bool parse(std::string_view s, Precision& e) { return parse_in(kPrecisionNames, s, e); }
+bool parse(std::string_view s, NormalizeMethod& e) { return parse_in(kMethodNames, s, e); }
+
+}  // namespace tex
