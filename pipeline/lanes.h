@@ -17,7 +17,16 @@
 #include <cstddef>
 #include <cstdint>
 #include <experimental/simd>
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 #include <type_traits>
+
+// clang 14 with libstdc++ 12 at -O0 with AVX-512 mishandles simd masks in where() (observed: a
+// select returned the wrong operand). Every optimised build, and every g++ build, is correct.
+#if defined(__clang__) && !defined(__OPTIMIZE__) && defined(__AVX512F__)
+#error "cgpipe: clang at -O0 with AVX-512 miscompiles std::experimental::simd masks; build with -O1 or higher"
+#endif
 
 namespace cg {
 
@@ -210,7 +219,19 @@ template <int N> ScalarLanes<N> sqrt(const ScalarLanes<N>& x) {
   for (int i = 0; i < N; ++i) r.v[i] = std::sqrt(x.v[i]);
   return r;
 }
-template <int N> SimdLanes<N> sqrt(const SimdLanes<N>& x) { return SimdLanes<N>(stdx::sqrt(x.v)); }
+template <int N> SimdLanes<N> sqrt(const SimdLanes<N>& x) {
+#if defined(__AVX512F__) && defined(__GNUC__) && !defined(__clang__)
+  // GCC 12's _mm512_sqrt_ps (used by stdx::sqrt) passes _mm512_undefined_ps() and trips
+  // -Werror=uninitialized when inlined (GCC PR105593); the zero-masked form is the same vsqrtps.
+  if constexpr (N == 16) {
+    alignas(64) float a[16];
+    x.v.copy_to(a, stdx::vector_aligned);
+    _mm512_store_ps(a, _mm512_maskz_sqrt_ps(static_cast<__mmask16>(0xFFFF), _mm512_load_ps(a)));
+    return SimdLanes<N>(typename SimdLanes<N>::simd_type(a, stdx::vector_aligned));
+  }
+#endif
+  return SimdLanes<N>(stdx::sqrt(x.v));
+}
 
 // min/max follow Cg/GLSL: max(x, y) = x < y ? y : x (so a NaN in x is kept, one in y is dropped).
 inline float min(float a, float b) { return b < a ? b : a; }

@@ -335,12 +335,15 @@ class TileRaster {
   void flush() {
     if (nq_ == 0) return;
     const Tri& t = *t_;
-    for (int q = nq_; q < Q; ++q) {  // pad with copies of quad 0 (never written)
-      qx_[q] = qx_[0];
-      qy_[q] = qy_[0];
-      cov_[q] = live_[q] = 0;
+    if constexpr (Q > 1) {
+      for (int q = nq_; q < Q; ++q) {  // pad with copies of quad 0 (never written)
+        qx_[q] = qx_[0];
+        qy_[q] = qy_[0];
+        cov_[q] = live_[q] = 0;
+      }
     }
     alignas(64) float soa[(K > 0 ? K : 1) * N];
+    if constexpr (K == 0) soa[0] = 0.0f;
     if constexpr (K > 0) {
       alignas(64) float b1[N], b2[N], r[N];
       for (int i = 0; i < N; ++i) {

@@ -105,7 +105,7 @@ struct VaryingLayout {
     extract_varyings(out, var, std::make_index_sequence<kInputs>{});
   }
   template <size_t... J>
-  static void extract_varyings(const VOut& out, float* var, std::index_sequence<J...>) {
+  static void extract_varyings([[maybe_unused]] const VOut& out, [[maybe_unused]] float* var, std::index_sequence<J...>) {
     (extract_one<J>(out, var), ...);
   }
   template <size_t J>
@@ -120,8 +120,9 @@ struct VaryingLayout {
     fill_inputs<L>(in, soa, std::make_index_sequence<kInputs>{});
   }
   template <class L, size_t... J>
-  static void fill_inputs(typename FP::template Input<L>& in, const float* soa, std::index_sequence<J...>) {
-    constexpr auto b = FP::template Input<L>::bindings();
+  static void fill_inputs([[maybe_unused]] typename FP::template Input<L>& in, [[maybe_unused]] const float* soa,
+                          std::index_sequence<J...>) {
+    [[maybe_unused]] constexpr auto b = FP::template Input<L>::bindings();
     (fill_one<L, J>(in.*(std::get<J>(b).member), soa), ...);
   }
   template <class L, size_t J, class M>

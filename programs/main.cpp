@@ -4,6 +4,11 @@
 // Errors: one line on stderr, "cgpipe: error: …", naming the input; exit codes
 //   0 ok · 1 internal error · 2 usage (unknown flag, scene, value or name) · 3 input (scene file,
 //   texture, OBJ, values) · 4 output (cannot write) · 130 interrupted (SIGINT between frames).
+// GCC 12 reports a false -Wrestrict inside CLI11's Formatter (std::operator+(const char*, string&&),
+// GCC bug 105329); it is not in our code, and -Werror would stop the build.
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ == 12
+#pragma GCC diagnostic ignored "-Wrestrict"
+#endif
 #include <CLI/CLI.hpp>
 
 #include <algorithm>

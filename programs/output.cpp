@@ -168,7 +168,7 @@ OutputSet::~OutputSet() {
 std::string OutputSet::stage(const std::string& final_path) {
   static std::atomic<int> counter{0};
   fs::path p(final_path);
-  std::string tmp_name = "." + p.stem().string() + ".cgpipe-tmp-" + std::to_string(::getpid()) + "-" +
+  std::string tmp_name = std::string(".") + p.stem().string() + ".cgpipe-tmp-" + std::to_string(::getpid()) + "-" +
                          std::to_string(counter++) + p.extension().string();
   std::string tmp = (p.parent_path() / tmp_name).string();
   files_.emplace_back(tmp, final_path);

@@ -387,12 +387,18 @@ class Reader {
     }
     return out;
   }
+  static std::string quoted(const std::string& path) {
+    std::string q = "'";
+    q += display(path);
+    q += "'";
+    return q;
+  }
   [[noreturn]] void fail(const std::string& path, const std::string& message) const {
     int line = index_.line(path);
-    throw SceneError(file_ + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " + message);
+    throw SceneError(file_ + (line > 0 ? std::string(":") + std::to_string(line) : std::string()) + ": " + message);
   }
   [[noreturn]] void type_error(const json& v, const std::string& path, const char* expected) const {
-    fail(path, "'" + display(path) + "' must be " + expected + ", got " + v.type_name() +
+    fail(path, quoted(path) + " must be " + expected + ", got " + v.type_name() +
                    (v.is_primitive() && !v.is_null() ? " " + v.dump() : std::string()));
   }
   void check_keys(const json& obj, const std::string& path, const std::string& context,
@@ -423,19 +429,19 @@ class Reader {
   int int_value(const json& v, const std::string& path) const {
     constexpr double lo = std::numeric_limits<int>::min(), hi = std::numeric_limits<int>::max();
     if (v.is_number_unsigned()) {
-      if (v.get<uint64_t>() > static_cast<uint64_t>(hi)) fail(path, "'" + display(path) + "' is out of range: " + v.dump());
+      if (v.get<uint64_t>() > static_cast<uint64_t>(hi)) fail(path, quoted(path) + " is out of range: " + v.dump());
       return static_cast<int>(v.get<uint64_t>());
     }
     if (v.is_number_integer()) {
       int64_t x = v.get<int64_t>();
-      if (x < lo || x > hi) fail(path, "'" + display(path) + "' is out of range: " + v.dump());
+      if (x < lo || x > hi) fail(path, quoted(path) + " is out of range: " + v.dump());
       return static_cast<int>(x);
     }
     if (v.is_number_float()) {
       double d = v.get<double>();
-      if (!std::isfinite(d)) fail(path, "'" + display(path) + "' is not a finite number (a literal like 1e999 overflows to infinity)");
+      if (!std::isfinite(d)) fail(path, quoted(path) + " is not a finite number (a literal like 1e999 overflows to infinity)");
       if (d != std::floor(d)) type_error(v, path, "an integer");
-      if (d < lo || d > hi) fail(path, "'" + display(path) + "' is out of range: " + v.dump());
+      if (d < lo || d > hi) fail(path, quoted(path) + " is out of range: " + v.dump());
       return static_cast<int>(d);
     }
     type_error(v, path, "an integer");
@@ -443,16 +449,16 @@ class Reader {
   float float_value(const json& v, const std::string& path) const {
     if (!v.is_number()) type_error(v, path, "a number");
     double d = v.get<double>();
-    if (!std::isfinite(d)) fail(path, "'" + display(path) + "' is not a finite number (a literal like 1e999 overflows to infinity)");
+    if (!std::isfinite(d)) fail(path, quoted(path) + " is not a finite number (a literal like 1e999 overflows to infinity)");
     if (std::fabs(d) > std::numeric_limits<float>::max())
-      fail(path, "'" + display(path) + "' is too large for a float (magnitude above 3.4e38): " + v.dump());
+      fail(path, quoted(path) + " is too large for a float (magnitude above 3.4e38): " + v.dump());
     return static_cast<float>(d);
   }
   template <size_t N>
   std::array<float, N> vec_value(const json& v, const std::string& path) const {
-    static const std::string expected = "an array of " + std::to_string(N) + " numbers";
+    static const std::string expected = std::string("an array of ") + std::to_string(N) + " numbers";
     if (!v.is_array() || v.size() != N) {
-      if (v.is_array()) fail(path, "'" + display(path) + "' must be " + expected + ", got " + std::to_string(v.size()) + " elements");
+      if (v.is_array()) fail(path, quoted(path) + " must be " + expected + ", got " + std::to_string(v.size()) + " elements");
       type_error(v, path, expected.c_str());
     }
     std::array<float, N> out{};

@@ -6,6 +6,7 @@ add_library(cgpipe_textures STATIC
   normcube.cpp
   normalmap.cpp
   image_io.cpp
+  normalizers.cpp   # math stand-ins for the cube map (normalization profiler)
 )
 add_library(cgpipe::textures ALIAS cgpipe_textures)
 target_include_directories(cgpipe_textures PUBLIC

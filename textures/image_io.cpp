@@ -1,13 +1,14 @@
 // Image reading and writing through OpenImageIO (the only file of cgpipe that includes it).
 //
-// Writers: create "<dir>/.<name>.XXXXXX.tmp" with mkstemps, write it with the ImageOutput chosen
-// from the FINAL name's extension, then rename() it over the destination; on any failure the
-// temporary file is removed and the destination is left as it was.
+// Writers: encode in memory with the ImageOutput chosen from the FINAL name's extension, write the
+// bytes to "<dir>/.<name>.XXXXXX.tmp" (mkstemps), then rename() it over the destination; on any
+// failure the temporary file is removed and the destination is left as it was.
 #include "textures/image_io.h"
 
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
@@ -34,43 +35,58 @@ std::string one_line(std::string s) {
   throw Error("cannot write image '" + path + "': " + one_line(why));
 }
 
-/// Writes `spec` from `data` (type `type`, interleaved, rows top first unless bottom_up) to `path`
-/// through a temporary file and a rename.
-void write_atomic(const std::string& path, const OIIO::ImageSpec& spec, OIIO::TypeDesc type, const void* data,
-                  bool bottom_up) {
+/// Writes all of `bytes` to a new temporary file beside `path` and renames it over `path`.
+void commit_bytes(const std::string& path, const std::vector<unsigned char>& bytes) {
   namespace fs = std::filesystem;
   const fs::path dest(path);
-  if (dest.filename().empty()) write_error(path, "no file name");
-  auto out = OIIO::ImageOutput::create(path);
-  if (!out) write_error(path, OIIO::geterror());
   const fs::path dir = dest.has_parent_path() ? dest.parent_path() : fs::path(".");
   std::string tmp_name(".");  // built by appending: GCC 12 warns falsely on "." + string
   tmp_name.append(dest.filename().string()).append(".XXXXXX.tmp");
   std::string tmp = (dir / tmp_name).string();
   const int fd = mkstemps(tmp.data(), 4);
   if (fd < 0) write_error(path, "cannot create a temporary file in '" + dir.string() + "': " + std::strerror(errno));
-  fchmod(fd, 0644);
-  close(fd);
   auto fail = [&](const std::string& why) {
-    out.reset();
     std::remove(tmp.c_str());
     write_error(path, why);
   };
-  if (!out->open(tmp, spec)) fail(out->geterror());
+  fchmod(fd, 0644);
+  size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t w = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) {
+      const std::string why = std::strerror(w < 0 ? errno : EIO);
+      ::close(fd);
+      fail(why);
+    }
+    done += static_cast<size_t>(w);
+  }
+  if (::close(fd) != 0) fail(std::strerror(errno));
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) fail(std::strerror(errno));
+}
+
+/// Encodes `spec` from `data` (type `type`, interleaved, rows top first unless bottom_up) in the
+/// format of `path`'s extension into memory (an OpenImageIO IOProxy), then commits the bytes. The
+/// encoder never touches the disk, so every disk error is seen by commit_bytes (OpenImageIO's PNG
+/// writer does not report a short write to a file).
+void write_atomic(const std::string& path, const OIIO::ImageSpec& spec, OIIO::TypeDesc type, const void* data,
+                  bool bottom_up) {
+  if (std::filesystem::path(path).filename().empty()) write_error(path, "no file name");
+  auto out = OIIO::ImageOutput::create(path);
+  if (!out) write_error(path, OIIO::geterror());
+  if (!out->supports("ioproxy")) write_error(path, std::string("the ") + out->format_name() + " writer cannot write to memory");
+  std::vector<unsigned char> bytes;
+  OIIO::Filesystem::IOVecOutput vec(bytes);
+  if (!out->set_ioproxy(&vec) || !out->open(path, spec)) write_error(path, out->geterror());
   const auto xstride = static_cast<OIIO::stride_t>(type.size()) * spec.nchannels;
   const auto ystride = xstride * spec.width;
   const char* base = static_cast<const char*>(data);
   bool ok;
   if (bottom_up) ok = out->write_image(type, base + (spec.height - 1) * ystride, xstride, -ystride);
   else ok = out->write_image(type, base, xstride, ystride);
-  if (!ok) fail(out->geterror());
-  if (!out->close()) fail(out->geterror());
+  if (!ok || !out->close()) write_error(path, out->geterror());
   out.reset();
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    std::remove(tmp.c_str());
-    write_error(path, why);
-  }
+  commit_bytes(path, bytes);
 }
 
 void check_args(const std::string& path, int width, int height, int channels, const void* data) {
@@ -83,7 +99,10 @@ void check_args(const std::string& path, int width, int height, int channels, co
 }  // namespace
 
 ImageData read_image(const std::string& path, const ReadLimits& limits) {
-  auto in = OIIO::ImageInput::open(path);
+  // Keep alpha as stored (unassociated), do not let the reader premultiply colour by it.
+  OIIO::ImageSpec config;
+  config.attribute("oiio:UnassociatedAlpha", 1);
+  auto in = OIIO::ImageInput::open(path, &config);
   if (!in) read_error(path, OIIO::geterror());
   const OIIO::ImageSpec& spec = in->spec();
   if (spec.deep) read_error(path, "deep images are not supported");
@@ -101,8 +120,23 @@ ImageData read_image(const std::string& path, const ReadLimits& limits) {
   img.channel_names.assign(spec.channelnames.begin(), spec.channelnames.end());
   img.channel_names.resize(static_cast<size_t>(img.channels));
   img.pixels.resize(static_cast<size_t>(pixels) * static_cast<size_t>(img.channels));
-  if (!in->read_image(0, 0, 0, img.channels, OIIO::TypeDesc::FLOAT, img.pixels.data()))
+  // 8- and 16-bit files are read as integers and decoded here by the UNORM rule (code / 255.0f or
+  // code / 65535.0f, correctly rounded), so a file's bytes give exactly the values a texture of
+  // those bytes gives. Everything else is converted to float by OpenImageIO.
+  const size_t count = img.pixels.size();
+  if (spec.format == OIIO::TypeDesc::UINT8 || spec.format == OIIO::TypeDesc::UINT16) {
+    const bool eight = spec.format == OIIO::TypeDesc::UINT8;
+    std::vector<uint8_t> raw(count * (eight ? 1 : 2));
+    if (!in->read_image(0, 0, 0, img.channels, spec.format, raw.data())) read_error(path, in->geterror());
+    if (eight) {
+      for (size_t i = 0; i < count; ++i) img.pixels[i] = static_cast<float>(raw[i]) / 255.0f;
+    } else {
+      const auto* r16 = reinterpret_cast<const uint16_t*>(raw.data());
+      for (size_t i = 0; i < count; ++i) img.pixels[i] = static_cast<float>(r16[i]) / 65535.0f;
+    }
+  } else if (!in->read_image(0, 0, 0, img.channels, OIIO::TypeDesc::FLOAT, img.pixels.data())) {
     read_error(path, in->geterror());
+  }
   if (in->has_error()) read_error(path, in->geterror());
   in->close();
   return img;
@@ -110,14 +144,16 @@ ImageData read_image(const std::string& path, const ReadLimits& limits) {
 
 void write_png8(const std::string& path, int width, int height, int channels, const uint8_t* data, bool bottom_up) {
   check_args(path, width, height, channels, data);
-  const OIIO::ImageSpec spec(width, height, channels, OIIO::TypeDesc::UINT8);
+  OIIO::ImageSpec spec(width, height, channels, OIIO::TypeDesc::UINT8);
+  spec.attribute("oiio:UnassociatedAlpha", 1);  // the data is not premultiplied: write it as is
   write_atomic(path, spec, OIIO::TypeDesc::UINT8, data, bottom_up);
 }
 
 void write_png16(const std::string& path, int width, int height, int channels, const uint16_t* data,
                  bool bottom_up) {
   check_args(path, width, height, channels, data);
-  const OIIO::ImageSpec spec(width, height, channels, OIIO::TypeDesc::UINT16);
+  OIIO::ImageSpec spec(width, height, channels, OIIO::TypeDesc::UINT16);
+  spec.attribute("oiio:UnassociatedAlpha", 1);
   write_atomic(path, spec, OIIO::TypeDesc::UINT16, data, bottom_up);
 }
 

@@ -152,13 +152,18 @@ HeightField brick_height_field(int size) {
       } else {
         height = 0.0;
       }
-      // Mild per-brick tilt and per-texel roughness on the brick face, from a fixed hash.
+      // Mild per-brick tilt (about half the bricks) and sparse pits on the brick faces, from a
+      // fixed hash: the rest of the face stays flat, as in the Toolkit's map.
       const auto id = static_cast<uint32_t>(course * 3 + brick);
       const double face = d <= kMortarHalf ? 0.0 : std::min(1.0, (d - kMortarHalf) / kBevel);
-      const double tilt_x = 0.02 * hash_unit(id, 1, 7), tilt_y = 0.03 * hash_unit(id, 2, 7);
+      const bool tilted = hash_unit(id, 0, 5) > 0.0;
+      const double tilt_x = tilted ? 0.012 * hash_unit(id, 1, 7) : 0.0;
+      const double tilt_y = tilted ? 0.025 * hash_unit(id, 2, 7) : 0.0;
       const double cx = in_brick - kBrick / 2.0, cy = in_course - kCourse / 2.0;
-      const double rough = 0.12 * hash_unit(static_cast<uint32_t>(x), static_cast<uint32_t>(y), 3);
-      height += face * (tilt_x * cx + tilt_y * cy + rough);
+      const double pit = hash_unit(static_cast<uint32_t>(x), static_cast<uint32_t>(y), 3) > 0.8
+                             ? -0.3 * (1.0 + hash_unit(static_cast<uint32_t>(x), static_cast<uint32_t>(y), 4))
+                             : 0.0;
+      height += face * (tilt_x * cx + tilt_y * cy + pit);
       hf.h[static_cast<size_t>(y) * size + x] = static_cast<float>(height * scale);
     }
   return hf;

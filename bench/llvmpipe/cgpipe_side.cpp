@@ -11,6 +11,7 @@
 #include "programs/C8E3v_specWall.h"
 #include "programs/C8E4f_specSurf.h"
 #include "programs/C8E6v_torus.h"
+#include "programs/camera.h"
 #include "programs/geometry.h"
 #include "textures/normalmap.h"
 #include "textures/normcube.h"
@@ -33,8 +34,6 @@ struct FlatWhite {
     return cg::float4_t<L>(L(1.0f));
   }
 };
-
-std::array<double, 3> to_d(const cgprog::vec3& v) { return {v[0], v[1], v[2]}; }
 
 }  // namespace
 
@@ -87,10 +86,10 @@ BenchScene make_bench_scene(const std::string& name, int size, bool math_normali
       r.vertices.insert(r.vertices.end(), {p[0], p[1], p[2], 1.0f, t[0], t[1]});
     }
   }
-  const cgprog::Camera& c = s.camera;
-  const double aspect = c.aspect > 0 ? c.aspect : static_cast<double>(s.width) / s.height;
-  r.model_view_proj = perspective_look_at(c.fovy_degrees, aspect, c.z_near, c.z_far, to_d(c.eye), to_d(c.center),
-                                          to_d(c.up));
+  // cgpipe's own matrix (gluPerspective x gluLookAt as GLU computes them), to GL column-major storage.
+  const cg::float4x4_t<float> mvp = cgprog::model_view_projection(s);
+  for (int row = 0; row < 4; ++row)
+    for (int col = 0; col < 4; ++col) r.model_view_proj[col * 4 + row] = mvp.row[row][col];
   r.light_position = s.light_position;
   r.eye_position = s.eye_position;
   r.torus_info = {s.geometry.ring_radius, s.geometry.tube_radius};

@@ -383,7 +383,7 @@ void GlReference::prepare(const RefScene& scene) {
   g.Finish();
   upload_ms_ = ms_since(t0);
   if (GLenum e = g.GetError(); e != GL_NO_ERROR)
-    throw std::runtime_error("GL error 0x" + std::to_string(e) + " while preparing scene " + scene.name);
+    throw std::runtime_error("GL error " + std::to_string(e) + " while preparing scene " + scene.name);
 }
 
 void GlReference::draw_frame() {
@@ -393,6 +393,14 @@ void GlReference::draw_frame() {
   g.ClearDepth(1.0);
   g.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   g.DrawElements(GL_TRIANGLES, static_cast<GLsizei>(scene_.indices.size()), GL_UNSIGNED_INT, nullptr);
+  g.Finish();
+}
+
+void GlReference::draw_clear() {
+  Gl& g = *gl_;
+  g.ClearColor(scene_.clear_color[0], scene_.clear_color[1], scene_.clear_color[2], scene_.clear_color[3]);
+  g.ClearDepth(1.0);
+  g.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   g.Finish();
 }
 

@@ -39,6 +39,8 @@ class GlReference {
 
   /// One frame: glClear, glDrawElements, glFinish (OSMesa copies into the user buffer at glFinish).
   void draw_frame();
+  /// Only glClear (colour and depth) and glFinish: shows how this driver stores the clear colour.
+  void draw_clear();
   /// Coverage only: clear to black, draw with the flat white fragment program, glFinish.
   void draw_coverage();
   /// The user buffer, width * height * 4 bytes, row 0 = bottom (OSMesa's default Y-up).

@@ -46,18 +46,4 @@ struct RefScene {
   std::array<std::vector<uint8_t>, 6> cube_faces;  ///< RGB8, GL order +X, −X, +Y, −Y, +Z, −Z
 };
 
-// ---- Geometry and matrices, as the Toolkit scenes make them (spec §2) ---------------------------
-
-/// The wall: one GL_QUADS quad in z = 0, (−h,−h) … (h,h), texcoords [0,1]², split (a,b,c), (a,c,d).
-void make_wall(float half_size, std::vector<float>& vertices, std::vector<uint32_t>& indices);
-/// The torus patch: `rings` GL_QUAD_STRIPs of (sides + 1) vertex pairs plus the closing pair (i/rings, 0),
-/// ((i+1)/rings, 0); strip quad k = (v2k, v2k+1, v2k+3, v2k+2), split (a,b,c), (a,c,d). Includes the
-/// zero-area closing quad of each strip, as GL would draw it.
-void make_torus_patch(int rings, int sides, std::vector<float>& vertices, std::vector<uint32_t>& indices);
-
-/// gluPerspective × gluLookAt, computed in double as GLU does, stored as float, column-major.
-std::array<float, 16> perspective_look_at(double fovy_degrees, double aspect, double z_near, double z_far,
-                                          const std::array<double, 3>& eye, const std::array<double, 3>& center,
-                                          const std::array<double, 3>& up);
-
 }  // namespace lpbench

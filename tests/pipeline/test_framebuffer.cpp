@@ -1,0 +1,79 @@
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <string>
+#include <vector>
+
+#include "pipeline/pipeline.h"
+
+TEST(Framebuffer, RejectsBadSizesWithClearMessage) {
+  try {
+    cgp::Framebuffer fb(0, 400);
+    FAIL() << "no exception";
+  } catch (const cgp::Error& e) {
+    EXPECT_EQ(std::string(e.what()), "framebuffer size 0x400 is invalid: each side must be 1..16384");
+  }
+  EXPECT_THROW(cgp::Framebuffer(16385, 10), cgp::Error);
+  EXPECT_THROW(cgp::Framebuffer(10, 16385), cgp::Error);
+  EXPECT_THROW(cgp::Framebuffer(-1, 5), cgp::Error);
+  EXPECT_NO_THROW(cgp::Framebuffer(1, 1));
+}
+
+TEST(Framebuffer, ClearRoundsToNearestAndHashSeesChanges) {
+  cgp::Framebuffer fb(8, 4, {.depth = true, .float_color = true});
+  ASSERT_NE(fb.depth(), nullptr);
+  ASSERT_NE(fb.rgba32f(), nullptr);
+  fb.clear({0.1f, 0.3f, 0.6f, 0.0f}, 0.25f);
+  const uint8_t* p = fb.rgba8() + (3 * 8 + 5) * 4;
+  EXPECT_EQ(p[0], 26);
+  EXPECT_EQ(p[1], 77);
+  EXPECT_EQ(p[2], 153);
+  EXPECT_EQ(p[3], 0);
+  EXPECT_EQ(fb.depth()[17], 0.25f);
+  EXPECT_EQ(fb.rgba32f()[2], 0.6f);
+  fb.clear({2.0f, -1.0f, std::nanf(""), 0.5f}, 3.0f);
+  EXPECT_EQ(fb.rgba8()[0], 255);
+  EXPECT_EQ(fb.rgba8()[1], 0);
+  EXPECT_EQ(fb.rgba8()[2], 0);
+  EXPECT_EQ(fb.rgba8()[3], 128);
+  EXPECT_EQ(fb.depth()[0], 1.0f);
+  const uint64_t h = fb.hash();
+  fb.rgba8()[13] ^= 1;
+  EXPECT_NE(fb.hash(), h);
+  fb.rgba8()[13] ^= 1;
+  EXPECT_EQ(fb.hash(), h);
+  cgp::Framebuffer nodepth(8, 4);
+  EXPECT_EQ(nodepth.depth(), nullptr);
+  EXPECT_EQ(nodepth.rgba32f(), nullptr);
+}
+
+TEST(ThreadPool, RunsEveryJobExactlyOnce) {
+  EXPECT_GE(cgp::default_thread_count(), 1);
+  for (int threads : {0, 1, 2, 3, 8}) {
+    cgp::ThreadPool pool(threads);
+    EXPECT_EQ(pool.threads(), threads);
+    for (int round = 0; round < 50; ++round) {
+      const int n = 1 + (round * 37) % 200;
+      std::vector<std::atomic<int>> hits(static_cast<size_t>(n));
+      pool.parallel_for(n, [&](int i) { hits[static_cast<size_t>(i)].fetch_add(1); });
+      for (int i = 0; i < n; ++i) ASSERT_EQ(hits[static_cast<size_t>(i)].load(), 1) << threads << " " << i;
+    }
+  }
+}
+
+TEST(FrameStats, JsonHasEveryCounterGroup) {
+  cgp::FrameStats s;
+  s.triangles_in = 12345;
+  s.texture_calls[3] = 77;
+  s.ms_vertex = 1.5;
+  const std::string j = s.to_json();
+  for (const char* key : {"\"triangles\"", "\"in\": 12345", "\"tiles64\"", "\"blocks16\"", "\"blocks4\"",
+                          "\"quads\"", "\"helper_lanes\"", "\"fragments_passed_depth\"", "\"texture_calls\": [0, 0, 0, 77",
+                          "\"vertex\": 1.5000"})
+    EXPECT_NE(j.find(key), std::string::npos) << key << "\n" << j;
+  cgp::FrameStats t;
+  t += s;
+  t += s;
+  EXPECT_EQ(t.triangles_in, 24690u);
+  EXPECT_EQ(t.texture_calls[3], 154u);
+}

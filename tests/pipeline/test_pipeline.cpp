@@ -1,0 +1,265 @@
+// Interpolation, determinism across threads and lane modes, explain(), dumps, counters.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include "pipeline/counters.h"
+#include "test_util.h"
+
+using namespace testutil;
+using cgp::LaneMode;
+using cgp::RasterState;
+using cgp::Topology;
+
+TEST(Interpolation, PerspectiveCorrectMatchesRayPlaneIntersection) {
+  const int W = 256, H = 256;
+  // Window positions (dyadic) and clip w (powers of two) make the snapped vertices exact.
+  // Projection: x_c = x_e, y_c = y_e, w_c = -z_e, so the eye-space vertex is (x_c, y_c, -w).
+  const double wx[3] = {12.25, 240.5, 100.0}, wy[3] = {20.0, 60.75, 250.5}, ww[3] = {1.0, 4.0, 2.0};
+  const std::array<double, 4> attr[3] = {{1.0, 2.0, 1.5, 1.25}, {2.0, 1.0, 1.25, 1.75}, {1.5, 1.5, 2.0, 1.0}};
+  cgp::Framebuffer fb(W, H, {.float_color = true});
+  std::vector<Vertex> v;
+  double P[3][3];
+  for (int i = 0; i < 3; ++i) {
+    const F4 a(static_cast<float>(attr[i][0]), static_cast<float>(attr[i][1]), static_cast<float>(attr[i][2]),
+               static_cast<float>(attr[i][3]));
+    v.push_back(win(fb, wx[i], wy[i], 0.0f, static_cast<float>(ww[i]), a));
+    P[i][0] = v.back().position.x;
+    P[i][1] = v.back().position.y;
+    P[i][2] = -ww[i];
+  }
+  draw<testprog::InterpFP>(fb, RasterState{}, v);
+  auto sub = [](const double* a, const double* b, double* r) {
+    for (int k = 0; k < 3; ++k) r[k] = a[k] - b[k];
+  };
+  auto cross = [](const double* a, const double* b, double* r) {
+    r[0] = a[1] * b[2] - a[2] * b[1];
+    r[1] = a[2] * b[0] - a[0] * b[2];
+    r[2] = a[0] * b[1] - a[1] * b[0];
+  };
+  auto dot = [](const double* a, const double* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
+  double e1[3], e2[3], nrm[3];
+  sub(P[1], P[0], e1);
+  sub(P[2], P[0], e2);
+  cross(e1, e2, nrm);
+  int checked = 0, differs_from_affine = 0;
+  for (int y = 0; y < H; y += 3)
+    for (int x = 0; x < W; x += 3) {
+      if (fb.rgba8()[(y * W + x) * 4 + 3] == 0) continue;
+      // Ray from the eye through the pixel centre: d = (ndc_x, ndc_y, -1).
+      const double d[3] = {2.0 * (x + 0.5) / W - 1.0, 2.0 * (y + 0.5) / H - 1.0, -1.0};
+      const double t = dot(nrm, P[0]) / dot(nrm, d);
+      const double Q[3] = {t * d[0], t * d[1], t * d[2]};
+      double q0[3], c1[3], c2[3];
+      sub(Q, P[0], q0);
+      cross(q0, e2, c1);
+      cross(e1, q0, c2);
+      const double l1 = dot(c1, nrm) / dot(nrm, nrm), l2 = dot(c2, nrm) / dot(nrm, nrm), l0 = 1.0 - l1 - l2;
+      for (int c = 0; c < 4; ++c) {
+        const double expect = l0 * attr[0][c] + l1 * attr[1][c] + l2 * attr[2][c];
+        const float got = fb.rgba32f()[(y * W + x) * 4 + c];
+        ASSERT_NEAR(got, expect, 1e-5 * std::fabs(expect)) << x << "," << y << " c" << c;
+      }
+      // Affine (screen-space) interpolation would be wrong by far more than the tolerance.
+      double b[3];
+      {
+        const double px = x + 0.5, py = y + 0.5;
+        const double A = (wx[1] - wx[0]) * (wy[2] - wy[0]) - (wx[2] - wx[0]) * (wy[1] - wy[0]);
+        b[1] = ((px - wx[0]) * (wy[2] - wy[0]) - (wx[2] - wx[0]) * (py - wy[0])) / A;
+        b[2] = ((wx[1] - wx[0]) * (py - wy[0]) - (px - wx[0]) * (wy[1] - wy[0])) / A;
+        b[0] = 1.0 - b[1] - b[2];
+      }
+      const double affine = b[0] * attr[0][0] + b[1] * attr[1][0] + b[2] * attr[2][0];
+      differs_from_affine += std::fabs(affine - fb.rgba32f()[(y * W + x) * 4]) > 1e-2;
+      ++checked;
+    }
+  EXPECT_GT(checked, 1500);
+  EXPECT_GT(differs_from_affine, checked / 4);
+}
+
+namespace {
+
+/// A non-trivial scene: overlapping random triangles at varying depth and w.
+std::vector<Vertex> random_scene(int n, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-1.3f, 1.3f), uw(0.5f, 3.0f), ua(-1.0f, 1.0f), uz(-0.95f, 0.95f);
+  std::vector<Vertex> v;
+  for (int i = 0; i < n; ++i) {
+    const float cx = u(rng), cy = u(rng), r = 0.05f + 0.4f * std::fabs(ua(rng));
+    for (int k = 0; k < 3; ++k) {
+      const float w = uw(rng);
+      v.push_back(testprog::vtx((cx + r * ua(rng)) * w, (cy + r * ua(rng)) * w, uz(rng) * w, w,
+                                F4(ua(rng), ua(rng), ua(rng), ua(rng)), F4(ua(rng), ua(rng), ua(rng), 0.0f)));
+    }
+  }
+  return v;
+}
+
+struct Result {
+  uint64_t hash;
+  std::vector<float> f;
+  cgp::FrameStats stats;
+};
+
+Result render(int threads, LaneMode lanes, int W = 300, int H = 220) {
+  cgp::Framebuffer fb(W, H, {.depth = true, .float_color = true});
+  fb.clear({0.1f, 0.3f, 0.6f, 0.0f}, 1.0f);
+  RasterState st;
+  st.depth_test = true;
+  st.depth_func = cgp::CompareFunc::LEqual;
+  cgp::ThreadPool pool(threads);
+  const auto v = random_scene(400, 99);
+  cgp::FrameStats s;
+  cgp::DrawOptions o{threads ? &pool : nullptr, lanes, &s, nullptr};
+  for (int i = 0; i < 4; ++i)  // several draws sharing the framebuffer
+    cgp::Pipeline<testprog::PassVP, testprog::FancyFP>::draw(
+        fb, st, std::span<const Vertex>(v).subspan(i * 300, 300), {}, {}, {2.5f + i}, o);
+  Result r{fb.hash(), std::vector<float>(fb.rgba32f(), fb.rgba32f() + W * H * 4), s};
+  return r;
+}
+
+}  // namespace
+
+TEST(Determinism, SameImageForAnyThreadCount) {
+  const Result ref = render(0, LaneMode::Simd);
+  EXPECT_GT(ref.stats.fragments_passed_depth, 20000u);
+  for (int t : {1, 2, 3, 8}) {
+    const Result r = render(t, LaneMode::Simd);
+    EXPECT_EQ(r.hash, ref.hash) << t << " threads";
+    EXPECT_EQ(std::memcmp(r.f.data(), ref.f.data(), r.f.size() * sizeof(float)), 0) << t;
+    EXPECT_EQ(r.stats.fragments_passed_depth, ref.stats.fragments_passed_depth);
+    EXPECT_EQ(r.stats.quads, ref.stats.quads);
+  }
+}
+
+TEST(Determinism, ScalarAndSimdLanesAreBitIdentical) {
+  const Result a = render(0, LaneMode::Scalar), b = render(2, LaneMode::Simd);
+  EXPECT_EQ(a.hash, b.hash);
+  EXPECT_EQ(std::memcmp(a.f.data(), b.f.data(), a.f.size() * sizeof(float)), 0);
+  EXPECT_EQ(a.stats.quads, b.stats.quads);
+  EXPECT_EQ(a.stats.helper_lanes, b.stats.helper_lanes);
+  int differs = 0;  // the scene is non-trivial: colours vary across the image
+  for (size_t i = 4; i < a.f.size(); i += 4) differs += a.f[i] != a.f[0];
+  EXPECT_GT(differs, 10000);
+}
+
+TEST(Explain, ListsOnlyTheVaryingsTheFragmentProgramReads) {
+  cgp::Framebuffer fb(400, 300, {.depth = true});
+  RasterState st;
+  st.depth_test = true;
+  st.cull = cgp::CullFace::Back;
+  const auto e = cgp::Pipeline<testprog::PassVP, testprog::OneVaryingFP>::explain(st, fb, LaneMode::Scalar);
+  EXPECT_EQ(e.interpolated_floats, 3);
+  ASSERT_EQ(e.varyings.size(), 1u);
+  EXPECT_EQ(e.varyings[0], "lightDir (TEXCOORD1, 3 floats)");
+  EXPECT_EQ(e.lane_width, 4);
+  auto has = [&](const std::vector<std::string>& v, const std::string& s) {
+    for (const auto& x : v)
+      if (x.find(s) != std::string::npos) return true;
+    return false;
+  };
+  EXPECT_TRUE(has(e.stages, "depth test"));
+  EXPECT_TRUE(has(e.stages, "culling"));
+  EXPECT_TRUE(has(e.buffers, "color RGBA8 400x300"));
+  EXPECT_TRUE(has(e.buffers, "depth D32F 400x300"));
+  EXPECT_NE(e.to_json().find("\"interpolated_floats\": 3"), std::string::npos);
+  EXPECT_NE(e.to_text().find("lightDir"), std::string::npos);
+  const auto f = cgp::Pipeline<testprog::PassVP, testprog::FlatFP>::explain(RasterState{}, cgp::Framebuffer(8, 8));
+  EXPECT_EQ(f.interpolated_floats, 0);
+  EXPECT_TRUE(f.varyings.empty());
+  EXPECT_FALSE(has(f.stages, "depth test"));
+  EXPECT_FALSE(has(f.stages, "culling"));
+  EXPECT_FALSE(has(f.stages, "interpolation"));
+  EXPECT_EQ(f.lane_width, cg::kNativeLanes);
+  const auto g = cgp::Pipeline<testprog::PassVP, testprog::FancyFP>::explain(RasterState{}, fb);
+  EXPECT_EQ(g.interpolated_floats, 7);
+}
+
+TEST(Dumps, VaryingsAndRecordsForWrittenPixelsOnly) {
+  const int W = 64, H = 64;
+  for (int threads : {0, 2}) {
+    cgp::Framebuffer fb(W, H, {.depth = true, .float_color = true});
+    fb.clear({0, 0, 0, 0}, 1.0f);
+    RasterState st;
+    st.depth_test = true;
+    cgp::ThreadPool pool(threads);
+    cgp::DumpBuffers d;
+    d.requested = {"v_times_2", "nothing", "v", "depth"};
+    cgp::FrameStats s1, s2;
+    const std::vector<Vertex> v = {win(fb, 3, 3, 0.2f, 1, F4(0.1f, 0.2f, 0.3f, 0.4f)),
+                                   win(fb, 60, 10, -0.4f, 2, F4(0.9f, 0.1f, 0.5f, 0.6f)),
+                                   win(fb, 20, 61, 0.6f, 1, F4(0.3f, 0.8f, 0.7f, 0.9f))};
+    cgp::Pipeline<testprog::PassVP, testprog::InterpFP>::draw(fb, st, v, {}, {}, {}, {&pool, LaneMode::Simd, &s1, &d});
+    ASSERT_EQ(d.buffers.size(), 3u);
+    EXPECT_EQ(d.buffers[0].name, "v_times_2");
+    EXPECT_EQ(d.buffers[0].components, 2);
+    EXPECT_EQ(d.buffers[1].name, "v");
+    EXPECT_EQ(d.buffers[1].components, 4);
+    EXPECT_EQ(d.buffers[2].name, "depth");
+    int written = 0;
+    for (int p = 0; p < W * H; ++p) {
+      const bool w = fb.rgba8()[p * 4 + 3] != 0;
+      written += w;
+      for (int c = 0; c < 4; ++c)
+        ASSERT_EQ(d.buffers[1].data[p * 4 + c], w ? fb.rgba32f()[p * 4 + c] : 0.0f) << p;
+      for (int c = 0; c < 2; ++c)
+        ASSERT_EQ(d.buffers[0].data[p * 2 + c], w ? 2.0f * fb.rgba32f()[p * 4 + c] : 0.0f) << p;
+      ASSERT_EQ(d.buffers[2].data[p], fb.depth()[p]);
+    }
+    EXPECT_EQ(static_cast<uint64_t>(written), s1.fragments_passed_depth);
+    EXPECT_GT(written, 1000);
+    // Dumping changes nothing else.
+    cgp::Framebuffer fb2(W, H, {.depth = true, .float_color = true});
+    fb2.clear({0, 0, 0, 0}, 1.0f);
+    cgp::Pipeline<testprog::PassVP, testprog::InterpFP>::draw(fb2, st, v, {}, {}, {}, {&pool, LaneMode::Simd, &s2, nullptr});
+    EXPECT_EQ(fb.hash(), fb2.hash());
+    EXPECT_EQ(s1.quads, s2.quads);
+  }
+}
+
+namespace {
+/// Counts its lanes on texture unit 2, as a texture unit would.
+struct CountingFP {
+  struct Uniforms {};
+  template <class L>
+  struct Input {
+    static constexpr auto bindings() { return std::tuple<>{}; }
+  };
+  template <class L, class Ctx>
+  static cg::float4_t<L> main(const Input<L>&, const Uniforms&, Ctx&) {
+    cgp::thread_texture_counters().calls[2] += cg::lanes_v<L>;
+    cgp::thread_texture_counters().texels[2] += 4 * cg::lanes_v<L>;
+    return cg::float4_t<L>(1.0f);
+  }
+};
+}  // namespace
+
+TEST(Stats, CountersAreConsistent) {
+  for (LaneMode lanes : {LaneMode::Scalar, LaneMode::Simd})
+    for (int threads : {0, 2}) {
+      cgp::Framebuffer fb(256, 256);
+      cgp::ThreadPool pool(threads);
+      RasterState st;
+      st.topology = Topology::Quads;
+      const auto s = draw<CountingFP>(fb, st, {win(fb, 0, 0), win(fb, 256, 0), win(fb, 256, 256), win(fb, 0, 256)}, {},
+                                      {}, lanes, &pool);
+      EXPECT_EQ(s.triangles_in, 2u);
+      EXPECT_EQ(s.fragments_passed_depth, 65536u);
+      EXPECT_EQ(s.fragments_shaded, 65536u);
+      EXPECT_GT(s.helper_lanes, 0u);  // partial quads along the diagonal
+      EXPECT_EQ(s.fragments_shaded + s.helper_lanes, 4 * s.quads);
+      EXPECT_GT(s.blocks16_full, 0u);
+      EXPECT_GT(s.blocks16_partial, 0u);
+      EXPECT_GT(s.blocks4_partial, 0u);
+      EXPECT_GT(s.tiles_full, 0u);
+      EXPECT_GT(s.tiles_partial, 0u);
+      EXPECT_GE(s.texture_calls[2], 4 * s.quads);  // padding lanes of the last batch may add
+      EXPECT_EQ(s.texel_fetches[2], 4 * s.texture_calls[2]);
+      EXPECT_EQ(s.texture_calls[1], 0u);
+      EXPECT_GE(s.ms_raster_shade, 0.0);
+    }
+}

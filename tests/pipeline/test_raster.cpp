@@ -1,0 +1,346 @@
+// Fill rule, coverage, degenerate input, culling, topologies, depth.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "test_util.h"
+
+using namespace testutil;
+using cgp::CompareFunc;
+using cgp::CullFace;
+using cgp::FrontFace;
+using cgp::RasterState;
+using cgp::Topology;
+
+namespace {
+
+RasterState tris_state() { return RasterState{}; }
+
+/// Every pixel of fb is lit and the fragments written equal the pixel count: each pixel exactly once.
+void expect_each_pixel_once(const cgp::Framebuffer& fb, const cgp::FrameStats& s) {
+  EXPECT_EQ(count_lit(fb), fb.width() * fb.height()) << "gaps";
+  EXPECT_EQ(s.fragments_passed_depth, static_cast<uint64_t>(fb.width()) * fb.height()) << "double hits";
+}
+
+double dyadic(double v) { return std::round(v * 256.0) / 256.0; }
+
+}  // namespace
+
+TEST(FillRule, RectangleWithEdgesThroughPixelCentres) {
+  // Left edge x = 10.5 and top edge y = 30.5 include their pixel centres; right x = 20.5 and bottom
+  // y = 10.5 exclude theirs (top-left rule in y-up window coordinates).
+  for (bool reversed : {false, true}) {
+    cgp::Framebuffer fb(256, 256);
+    std::vector<Vertex> v = {win(fb, 10.5, 10.5), win(fb, 20.5, 10.5), win(fb, 20.5, 30.5), win(fb, 10.5, 30.5)};
+    if (reversed) std::swap(v[1], v[3]);  // clockwise: the rule does not depend on winding
+    RasterState st;
+    st.topology = Topology::Quads;
+    const auto s = draw<testprog::FlatFP>(fb, st, v);
+    for (int y = 0; y < 256; ++y)
+      for (int x = 0; x < 256; ++x) {
+        const bool expect = x >= 10 && x <= 19 && y >= 11 && y <= 30;
+        ASSERT_EQ(lit(fb, x, y), expect) << x << "," << y << " reversed=" << reversed;
+      }
+    EXPECT_EQ(s.fragments_passed_depth, 200u);  // the diagonal is shared without double hits
+  }
+}
+
+TEST(FillRule, DiagonalThroughCentresGoesToTheLeftEdge) {
+  // Edge from (0.5,0.5) to (40.5,40.5) passes through every centre (i+0.5, i+0.5).
+  cgp::Framebuffer upper(64, 64), lower(64, 64);
+  // Upper-left triangle: the diagonal is a right edge for it (interior on -x): centres excluded.
+  draw<testprog::FlatFP>(upper, tris_state(), {win(upper, 0.5, 0.5), win(upper, 40.5, 40.5), win(upper, 0.5, 40.5)});
+  // Lower-right triangle: the diagonal is a left edge (interior on +x): centres included.
+  draw<testprog::FlatFP>(lower, tris_state(), {win(lower, 0.5, 0.5), win(lower, 40.5, 0.5), win(lower, 40.5, 40.5)});
+  for (int i = 1; i < 40; ++i) {
+    EXPECT_FALSE(lit(upper, i, i)) << i;
+    EXPECT_TRUE(lit(lower, i, i)) << i;
+    EXPECT_TRUE(lit(upper, i - 1, i)) << i;  // just left of the diagonal
+    EXPECT_FALSE(lit(lower, i - 1, i)) << i;
+  }
+  EXPECT_TRUE(lit(upper, 0, 40));    // vertex (0.5, 40.5): on the top and the left edge: included
+  EXPECT_FALSE(lit(upper, 40, 40));  // vertex (40.5, 40.5): on the diagonal (a right edge): excluded
+  EXPECT_FALSE(lit(lower, 39, 0));   // bottom edge y = 0.5 excludes row 0
+  EXPECT_FALSE(lit(lower, 40, 20));  // right edge x = 40.5 excludes column 40
+  EXPECT_TRUE(lit(lower, 39, 1));
+}
+
+TEST(FillRule, FanAroundAPointHitsEveryPixelOnce) {
+  const double centres[][2] = {{128.0, 128.0}, {100.5, 77.5}, {dyadic(63.37), dyadic(191.91)}, {64.0, 64.0}};
+  for (const auto& c : centres)
+    for (int n : {7, 64, 200}) {
+      cgp::Framebuffer fb(256, 256);
+      std::vector<Vertex> v = {win(fb, c[0], c[1])};
+      for (int i = 0; i <= n; ++i) {
+        const double a = 2.0 * M_PI * (i % n) / n;
+        v.push_back(win(fb, dyadic(c[0] + 400.0 * std::cos(a)), dyadic(c[1] + 400.0 * std::sin(a))));
+      }
+      RasterState st;
+      st.topology = Topology::TriangleFan;
+      const auto s = draw<testprog::FlatFP>(fb, st, v);
+      expect_each_pixel_once(fb, s);
+      EXPECT_EQ(s.triangles_in, static_cast<uint64_t>(n));
+    }
+}
+
+TEST(FillRule, GridsHitEveryPixelOnce) {
+  std::mt19937 rng(12345);
+  struct Case {
+    int w, h, cells;
+    double jitter;  // fraction of a cell
+    bool on_tiles;
+  };
+  const Case cases[] = {{256, 256, 4, 0.0, true},  // lines at the 64-pixel tile borders
+                        {256, 256, 16, 0.0, true}, // 16-pixel block borders
+                        {256, 256, 13, 0.4, false}, {320, 200, 23, 0.45, false}, {97, 61, 9, 0.3, false}};
+  for (const Case& cs : cases) {
+    cgp::Framebuffer fb(cs.w, cs.h);
+    std::uniform_real_distribution<double> u(-cs.jitter, cs.jitter);
+    const int n = cs.cells;
+    std::vector<double> gx((n + 1) * (n + 1)), gy(gx.size());
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i <= n; ++i) {
+        double x = cs.on_tiles ? i * (cs.w / double(n)) : -3.0 + i * (cs.w + 6.0) / n;
+        double y = cs.on_tiles ? j * (cs.h / double(n)) : -3.0 + j * (cs.h + 6.0) / n;
+        if (i > 0 && i < n) x += u(rng) * (cs.w / double(n));
+        if (j > 0 && j < n) y += u(rng) * (cs.h / double(n));
+        gx[j * (n + 1) + i] = dyadic(x);
+        gy[j * (n + 1) + i] = dyadic(y);
+      }
+    std::vector<Vertex> v;
+    for (size_t k = 0; k < gx.size(); ++k) v.push_back(win(fb, gx[k], gy[k]));
+    std::vector<uint32_t> idx;
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const uint32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 2, d = a + n + 1;
+        const bool diag = rng() & 1, flip = rng() & 1;
+        const uint32_t t[2][3] = {{a, b, diag ? c : d}, {diag ? a : b, c, d}};
+        for (const auto& tr : t) {
+          idx.push_back(tr[0]);
+          idx.push_back(flip ? tr[2] : tr[1]);
+          idx.push_back(flip ? tr[1] : tr[2]);
+        }
+      }
+    const auto s = draw<testprog::FlatFP>(fb, tris_state(), v, idx);
+    SCOPED_TRACE(cs.w);
+    expect_each_pixel_once(fb, s);
+  }
+}
+
+TEST(Degenerate, ZeroAreaAndSubPixelTriangles) {
+  cgp::Framebuffer fb(64, 64, {.float_color = true});
+  RasterState st;
+  auto s = draw<testprog::InterpFP>(fb, st, {win(fb, 10, 10), win(fb, 20, 20), win(fb, 30, 30)});
+  EXPECT_EQ(s.triangles_degenerate, 1u);
+  EXPECT_EQ(s.fragments_passed_depth, 0u);
+  s = draw<testprog::InterpFP>(fb, st, {win(fb, 5, 5), win(fb, 5, 5), win(fb, 5, 5)});
+  EXPECT_EQ(s.triangles_degenerate, 1u);
+  // Snaps to one point (1/1024 px apart).
+  s = draw<testprog::InterpFP>(fb, st, {win(fb, 10, 10), win(fb, 10 + 1.0 / 1024, 10), win(fb, 10, 10 + 1.0 / 1024)});
+  EXPECT_EQ(s.triangles_degenerate, 1u);
+  // Sub-pixel, between pixel centres: no fragment, not degenerate.
+  s = draw<testprog::InterpFP>(fb, st, {win(fb, 10.1, 10.1), win(fb, 10.3, 10.1), win(fb, 10.1, 10.3)});
+  EXPECT_EQ(s.triangles_degenerate, 0u);
+  EXPECT_EQ(s.fragments_passed_depth, 0u);
+  EXPECT_EQ(count_lit(fb), 0);
+  // Sub-pixel around one centre: exactly that pixel, with a finite interpolated value.
+  const F4 a(0.25f);
+  s = draw<testprog::InterpFP>(fb, st, {win(fb, 10.4, 10.4, 0, 1, a), win(fb, 10.7, 10.4, 0, 1, a),
+                                        win(fb, 10.4, 10.7, 0, 1, a)});
+  EXPECT_EQ(s.fragments_passed_depth, 1u);
+  EXPECT_EQ(count_lit(fb), 1);
+  EXPECT_TRUE(lit(fb, 10, 10));
+  EXPECT_EQ(fb.rgba32f()[(10 * 64 + 10) * 4], 0.25f);
+  EXPECT_EQ(s.helper_lanes, 3u);
+}
+
+TEST(Degenerate, NonFinitePositionsDropTheTriangle) {
+  cgp::Framebuffer fb(64, 64);
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  std::vector<Vertex> v = {win(fb, 1, 1), win(fb, 30, 1), win(fb, 1, 30),  // good
+                           testprog::vtx(nan, 0, 0, 1), win(fb, 40, 40), win(fb, 60, 40),
+                           testprog::vtx(0, 0, 0, inf), win(fb, 40, 40), win(fb, 60, 40),
+                           testprog::vtx(0, -inf, 0, 1), win(fb, 40, 40), win(fb, 60, 40),
+                           win(fb, 40, 40), win(fb, 60, 40), testprog::vtx(0, 0, nan, 1)};
+  const auto s = draw<testprog::FlatFP>(fb, tris_state(), v);
+  EXPECT_EQ(s.triangles_in, 5u);
+  EXPECT_EQ(s.triangles_nonfinite, 4u);
+  EXPECT_TRUE(lit(fb, 5, 5));
+  EXPECT_FALSE(lit(fb, 50, 45));
+}
+
+TEST(Culling, FacesAndCounts) {
+  struct Case {
+    CullFace cull;
+    FrontFace front;
+    bool ccw_lit, cw_lit;
+  };
+  const Case cases[] = {{CullFace::None, FrontFace::CCW, true, true},
+                        {CullFace::Back, FrontFace::CCW, true, false},
+                        {CullFace::Front, FrontFace::CCW, false, true},
+                        {CullFace::Back, FrontFace::CW, false, true},
+                        {CullFace::Front, FrontFace::CW, true, false},
+                        {CullFace::FrontAndBack, FrontFace::CCW, false, false}};
+  for (const Case& c : cases) {
+    cgp::Framebuffer fb(64, 64);
+    RasterState st;
+    st.topology = Topology::Quads;
+    st.cull = c.cull;
+    st.front = c.front;
+    // CCW quad on the left, CW quad on the right.
+    const auto s = draw<testprog::FlatFP>(fb, st, {win(fb, 2, 2), win(fb, 30, 2), win(fb, 30, 60), win(fb, 2, 60),
+                                                   win(fb, 34, 2), win(fb, 34, 60), win(fb, 62, 60), win(fb, 62, 2)});
+    EXPECT_EQ(lit(fb, 10, 10), c.ccw_lit);
+    EXPECT_EQ(lit(fb, 50, 10), c.cw_lit);
+    EXPECT_EQ(s.triangles_in, 4u);
+    EXPECT_EQ(s.triangles_culled, static_cast<uint64_t>(2 * (!c.ccw_lit + !c.cw_lit)));
+  }
+}
+
+TEST(Topology, StripsFansQuadsKeepWindingAndCounts) {
+  cgp::Framebuffer fb(256, 64);
+  RasterState st;
+  st.cull = CullFace::Back;
+  // Strip: zig-zag band, bottom then top, left to right: GL gives every triangle the same facing.
+  std::vector<Vertex> strip;
+  for (int i = 0; i < 10; ++i) strip.push_back(win(fb, 5 + 20 * i + (i & 1) * 3, (i & 1) ? 50 : 10));
+  st.topology = Topology::TriangleStrip;
+  auto s = draw<testprog::FlatFP>(fb, st, strip);
+  EXPECT_EQ(s.triangles_in, 8u);
+  EXPECT_EQ(s.triangles_culled, 0u);
+  EXPECT_EQ(s.fragments_passed_depth, static_cast<uint64_t>(count_lit(fb)));
+  st.front = FrontFace::CW;
+  s = draw<testprog::FlatFP>(fb, st, strip);
+  EXPECT_EQ(s.triangles_culled, 8u);
+  st.front = FrontFace::CCW;
+
+  // Quad strip: pairs (left, right) going up: quads (a,b,c,d) = (2k, 2k+1, 2k+3, 2k+2), CCW.
+  cgp::Framebuffer fb2(64, 256);
+  std::vector<Vertex> qs;
+  for (int k = 0; k < 6; ++k) {
+    qs.push_back(win(fb2, 5, 5 + 40 * k));
+    qs.push_back(win(fb2, 50 + (k & 1), 5 + 40 * k));
+  }
+  st.topology = Topology::QuadStrip;
+  s = draw<testprog::FlatFP>(fb2, st, qs);
+  EXPECT_EQ(s.triangles_in, 10u);
+  EXPECT_EQ(s.triangles_culled, 0u);
+  EXPECT_EQ(s.fragments_passed_depth, static_cast<uint64_t>(count_lit(fb2)));
+  EXPECT_TRUE(lit(fb2, 30, 100));
+
+  // Fan and quads.
+  cgp::Framebuffer fb3(64, 64);
+  std::vector<Vertex> fan = {win(fb3, 32, 32)};
+  for (int i = 0; i <= 8; ++i)
+    fan.push_back(win(fb3, 32 + 25 * std::cos(i * M_PI / 4), 32 + 25 * std::sin(i * M_PI / 4)));
+  st.topology = Topology::TriangleFan;
+  s = draw<testprog::FlatFP>(fb3, st, fan);
+  EXPECT_EQ(s.triangles_in, 8u);
+  EXPECT_EQ(s.triangles_culled, 0u);
+  EXPECT_EQ(s.fragments_passed_depth, static_cast<uint64_t>(count_lit(fb3)));
+  st.topology = Topology::Quads;
+  s = draw<testprog::FlatFP>(fb3, st, std::vector<Vertex>(fan.begin(), fan.begin() + 10));  // 2 quads + 2 spare
+  EXPECT_EQ(s.triangles_in, 4u);
+}
+
+TEST(Topology, PrimitiveRestartAndBadIndices) {
+  cgp::Framebuffer fb(64, 64);
+  std::vector<Vertex> v;
+  for (int i = 0; i < 8; ++i) v.push_back(win(fb, 4 + 8 * i, (i & 1) ? 40 : 10));
+  RasterState st;
+  st.topology = Topology::TriangleStrip;
+  st.cull = CullFace::Back;
+  const uint32_t R = cgp::kPrimitiveRestart;
+  auto s = draw<testprog::FlatFP>(fb, st, v, {0, 1, 2, 3, R, 4, 5, 6, 7});
+  EXPECT_EQ(s.triangles_in, 4u);  // 2 + 2: no triangle across the restart
+  EXPECT_EQ(s.triangles_culled, 0u);
+  s = draw<testprog::FlatFP>(fb, st, v, {0, 1, 2, R, R, 3, 4, R});
+  EXPECT_EQ(s.triangles_in, 1u);
+  st.topology = Topology::Triangles;
+  s = draw<testprog::FlatFP>(fb, st, v, {0, 1, 2, 0, 1, 99});
+  EXPECT_EQ(s.triangles_in, 2u);
+  EXPECT_EQ(s.triangles_bad_index, 1u);
+}
+
+namespace {
+bool compare(CompareFunc f, float a, float b) {  // GL: fragment value a vs stored b
+  switch (f) {
+    case CompareFunc::Never: return false;
+    case CompareFunc::Less: return a < b;
+    case CompareFunc::Equal: return a == b;
+    case CompareFunc::LEqual: return a <= b;
+    case CompareFunc::Greater: return a > b;
+    case CompareFunc::NotEqual: return a != b;
+    case CompareFunc::GEqual: return a >= b;
+    case CompareFunc::Always: return true;
+  }
+  return false;
+}
+std::vector<Vertex> square(const cgp::Framebuffer& fb, float z) {
+  return {win(fb, 4, 4, z), win(fb, 60, 4, z), win(fb, 60, 60, z), win(fb, 4, 60, z)};
+}
+}  // namespace
+
+TEST(Depth, NearerWinsInEitherOrder) {
+  for (bool near_first : {true, false}) {
+    cgp::Framebuffer fb(64, 64, {.depth = true});
+    fb.clear({0, 0, 0, 0}, 1.0f);
+    RasterState st;
+    st.topology = Topology::Quads;
+    st.depth_test = true;
+    const testprog::FlatFP::Uniforms red{{1, 0, 0, 1}}, green{{0, 1, 0, 1}};
+    if (near_first) draw<testprog::FlatFP>(fb, st, square(fb, -0.5f), {}, red);
+    draw<testprog::FlatFP>(fb, st, square(fb, 0.5f), {}, green);
+    if (!near_first) draw<testprog::FlatFP>(fb, st, square(fb, -0.5f), {}, red);
+    EXPECT_EQ(px(fb, 30, 30)[0], 255);
+    EXPECT_EQ(px(fb, 30, 30)[1], 0);
+    EXPECT_EQ(fb.depth()[30 * 64 + 30], 0.25f);  // window z = 0.5 * z_ndc + 0.5
+    EXPECT_EQ(fb.depth()[1 * 64 + 1], 1.0f);
+  }
+}
+
+TEST(Depth, EveryCompareFuncAndWriteMask) {
+  const CompareFunc funcs[] = {CompareFunc::Never,   CompareFunc::Less,     CompareFunc::Equal,  CompareFunc::LEqual,
+                               CompareFunc::Greater, CompareFunc::NotEqual, CompareFunc::GEqual, CompareFunc::Always};
+  for (CompareFunc f : funcs)
+    for (float zb : {-0.5f, 0.0f, 0.5f})
+      for (bool write : {true, false}) {
+        cgp::Framebuffer fb(64, 64, {.depth = true});
+        fb.clear({0, 0, 0, 0}, 1.0f);
+        RasterState st;
+        st.topology = Topology::Quads;
+        st.depth_test = true;
+        st.depth_func = CompareFunc::Always;
+        draw<testprog::FlatFP>(fb, st, square(fb, 0.0f), {}, {{1, 0, 0, 1}});
+        st.depth_func = f;
+        st.depth_write = write;
+        const auto s = draw<testprog::FlatFP>(fb, st, square(fb, zb), {}, {{0, 1, 0, 1}});
+        const float zw = 0.5f * zb + 0.5f;
+        const bool pass = compare(f, zw, 0.5f);
+        EXPECT_EQ(px(fb, 30, 30)[1] == 255, pass) << int(f) << " " << zb;
+        EXPECT_EQ(fb.depth()[30 * 64 + 30], pass && write ? zw : 0.5f) << int(f) << " " << zb;
+        EXPECT_EQ(s.fragments_passed_depth, pass ? 56u * 56u : 0u);
+      }
+}
+
+TEST(Depth, InterpolatedLinearlyInWindowSpaceAndIgnoredWithoutBuffer) {
+  cgp::Framebuffer fb(64, 64, {.depth = true});
+  fb.clear({0, 0, 0, 0}, 1.0f);
+  RasterState st;
+  st.depth_test = true;
+  st.depth_func = CompareFunc::Always;
+  // z_ndc varies with x only; different w must not make window z perspective-interpolated.
+  draw<testprog::FlatFP>(fb, st, {win(fb, 0, 0, -1.0f, 1.0f), win(fb, 64, 0, 1.0f, 2.0f), win(fb, 0, 64, -1.0f, 4.0f)});
+  for (int x : {3, 20, 40}) {
+    const int y = 5;
+    // Screen-space barycentrics of the pixel centre: window z = 0 + (x+0.5)/64 * 1.
+    EXPECT_NEAR(fb.depth()[y * 64 + x], (x + 0.5) / 64.0, 1e-6) << x;
+  }
+  cgp::Framebuffer nodepth(64, 64);
+  st.depth_func = CompareFunc::Never;  // no depth buffer: the test is off (GL)
+  draw<testprog::FlatFP>(nodepth, st, square(nodepth, 0.0f));
+  EXPECT_TRUE(lit(nodepth, 30, 30));
+}

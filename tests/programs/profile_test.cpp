@@ -1,0 +1,181 @@
+// `cgpipe profile`: the error figures are measured on the fragments a scene really produces, each
+// method lands where its precision says, and the HTML report loads in a real headless browser.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "programs/profile.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+fs::path temp_dir(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / ("cgpipe-test-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+const json* method(const json& scene, const std::string& label) {
+  for (const auto& m : scene["methods"])
+    if (m["method"] == label) return &m;
+  return nullptr;
+}
+
+/// A small profile shared by the tests below (rendered once).
+struct SmallProfile {
+  fs::path dir;
+  json report;
+  SmallProfile() {
+    dir = temp_dir("profile");
+    cgprog::ProfileOptions o;
+    o.scenes = {"wall", "specular-wall"};
+    o.size = 96;
+    o.repeats = 2;
+    o.threads = 2;
+    o.methods = cgprog::parse_methods(
+        "cube:32:linear:rgb8:toolkit,cube:32:nearest:rgb8:toolkit,cube:256:linear:rgb16,math:float,math:half,"
+        "math:none");
+    o.out_dir = dir.string();
+    rows = cgprog::run_profile(o);
+    report = json::parse(slurp(dir / "profile.json"));
+  }
+  int rows = 0;
+};
+
+const SmallProfile& small() {
+  static SmallProfile p;
+  return p;
+}
+
+}  // namespace
+
+TEST(ProfileMethods, ParseAndLabel) {
+  const auto m = cgprog::parse_methods("cube:64:nearest:rgb16:hardware:seamless,math:half,rsqrt");
+  ASSERT_EQ(m.size(), 3u);
+  EXPECT_EQ(m[0].cube.size, 64);
+  EXPECT_EQ(m[0].cube.format, tex::Format::RGB16);
+  EXPECT_EQ(m[0].cube.sampler.mag_filter, tex::Filter::Nearest);
+  EXPECT_EQ(m[0].cube.sampler.precision, tex::Precision::Hardware);
+  EXPECT_TRUE(m[0].cube.sampler.seamless);
+  EXPECT_EQ(m[1].label, "math:half");
+  EXPECT_EQ(m[2].label, "math:rsqrt");
+  EXPECT_THROW(cgprog::parse_methods("cube:0"), cgprog::SceneError);
+  EXPECT_THROW(cgprog::parse_methods("cube:32:bilinear"), cgprog::SceneError);
+  EXPECT_THROW(cgprog::parse_methods("math:sqrt"), cgprog::SceneError);
+  EXPECT_THROW(cgprog::parse_methods(""), cgprog::SceneError);
+  EXPECT_GE(cgprog::default_methods().size(), 10u);
+}
+
+TEST(Profile, SitesAreTheTexCubeInputsOfEachProgram) {
+  EXPECT_EQ(cgprog::profile_sites(cgprog::builtin_scene("wall")), std::vector<std::string>{"lightDir"});
+  EXPECT_EQ(cgprog::profile_sites(cgprog::builtin_scene("specular-wall")),
+            (std::vector<std::string>{"lightDirection", "halfAngle"}));
+}
+
+TEST(Profile, WritesEveryRowAndFile) {
+  const auto& p = small();
+  EXPECT_EQ(p.rows, 2 * 6);
+  ASSERT_EQ(p.report["scenes"].size(), 2u);
+  EXPECT_TRUE(fs::exists(p.dir / "profile.csv"));
+  EXPECT_TRUE(fs::exists(p.dir / "index.html"));
+  // One CSV line per (scene, method, site) plus the header: wall 1 site, specular wall 2.
+  std::ifstream csv(p.dir / "profile.csv");
+  int lines = 0;
+  for (std::string l; std::getline(csv, l);) ++lines;
+  EXPECT_EQ(lines, 1 + 6 * 1 + 6 * 2);
+  for (const auto& s : p.report["scenes"]) {
+    EXPECT_GT(s["covered_pixels"].get<int>(), 96 * 96 / 10) << s["scene"];
+  }
+}
+
+TEST(Profile, ErrorsRankAsTheirPrecision) {
+  const auto& p = small();
+  for (const auto& s : p.report["scenes"]) {
+    for (const auto& site : s["sites"]) {
+      const std::string k = site.get<std::string>();
+      auto mean = [&](const std::string& label) {
+        const json* m = method(s, label);
+        EXPECT_NE(m, nullptr) << label;
+        return m ? (*m)["sites"][k]["angular_error_deg"]["mean"].get<double>() : 0.0;
+      };
+      auto max = [&](const std::string& label) {
+        const json* m = method(s, label);
+        return m ? (*m)["sites"][k]["angular_error_deg"]["max"].get<double>() : 0.0;
+      };
+      // fp32 normalize: within a few ulps of the reference, far below any cube map.
+      EXPECT_LT(max("math:float"), 1e-4) << k;
+      // A 32² RGB8 cube: each byte step is ~0.45°; bilinear weights keep errors under ~1.5°.
+      EXPECT_GT(mean("cube:32:linear:rgb8:toolkit"), 0.02) << k;
+      EXPECT_LT(max("cube:32:linear:rgb8:toolkit"), 3.0) << k;
+      // NEAREST on a 32² face: up to half a texel (≈1.4°) of direction error; worse than LINEAR.
+      EXPECT_GT(mean("cube:32:nearest:rgb8:toolkit"), mean("cube:32:linear:rgb8:toolkit")) << k;
+      // fp16 normalize: ~11 bits, i.e. around 0.03° at most.
+      EXPECT_LT(max("math:half"), 0.2) << k;
+      EXPECT_GT(mean("math:half"), mean("math:float")) << k;
+      // A 256² RGB16 cube is far better than the 32² RGB8 one.
+      EXPECT_LT(mean("cube:256:linear:rgb16"), mean("cube:32:linear:rgb8:toolkit") / 4) << k;
+      // Unnormalized: direction exact, length wrong (interpolated vectors are long).
+      const json* none = method(s, "math:none");
+      ASSERT_NE(none, nullptr);
+      EXPECT_LT((*none)["sites"][k]["angular_error_deg"]["max"].get<double>(), 1e-4);
+      EXPECT_GT((*none)["sites"][k]["length_error"]["max"].get<double>(), 1.0);
+    }
+    // The image rendered with fp32 normalize is the reference image within one level.
+    EXPECT_LE((*method(s, "math:float"))["image"]["max_levels"].get<double>(), 1.0);
+    EXPECT_GT((*method(s, "cube:32:nearest:rgb8:toolkit"))["image"]["share_differ"].get<double>(), 0.0);
+    // A cube map fetches texels, math does not.
+    EXPECT_GT((*method(s, "cube:32:linear:rgb8:toolkit"))["texels_per_vector"].get<double>(), 3.9);
+    EXPECT_EQ((*method(s, "math:float"))["texels_per_vector"].get<double>(), 0.0);
+  }
+}
+
+TEST(Profile, TimingsArePositiveMediansWithSpread) {
+  const auto& p = small();
+  for (const auto& s : p.report["scenes"])
+    for (const auto& m : s["methods"]) {
+      const auto& t = m["frame_ns_per_fragment"]["threads_1"];
+      EXPECT_GT(t["median"].get<double>(), 0.0);
+      EXPECT_LE(t["min"].get<double>(), t["median"].get<double>());
+      EXPECT_GE(t["max"].get<double>(), t["median"].get<double>());
+      EXPECT_EQ(t["samples"].get<int>(), 2);
+      EXPECT_GT(m["normalize_ns_per_vector"]["median"].get<double>(), 0.0);
+    }
+}
+
+TEST(Profile, HtmlReportLoadsInHeadlessChromium) {
+  const auto& p = small();
+  const fs::path profile_dir = temp_dir("chromium-profile");
+  const fs::path dom = p.dir / "dom.html", log = p.dir / "chromium.log";
+  const std::string cmd =
+      "chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
+      "--disable-background-networking --disable-component-update --disable-sync --enable-logging=stderr --v=0 "
+      "--user-data-dir=" + profile_dir.string() + " --dump-dom 'file://" + (p.dir / "index.html").string() +
+      "' > " + dom.string() + " 2> " + log.string();
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << "chromium failed; see " << log;
+  const std::string d = slurp(dom), l = slurp(log);
+  // The page's own self-check ran (scripts work) and found every plot and table complete.
+  EXPECT_NE(d.find("data-report-ok=\"yes\""), std::string::npos);
+  EXPECT_NE(d.find("<svg"), std::string::npos);
+  EXPECT_NE(d.find("class=\"pareto-front\""), std::string::npos);
+  EXPECT_NE(d.find("<table class=\"results\""), std::string::npos);
+  EXPECT_NE(d.find("math:half"), std::string::npos);
+  // No script errors on the console.
+  EXPECT_EQ(l.find("Uncaught"), std::string::npos) << l;
+  fs::remove_all(profile_dir);
+}
