@@ -8,6 +8,7 @@ set(CGPIPE_SANITIZE "" CACHE STRING "Sanitizers: '', 'address,undefined' or 'thr
 option(CGPIPE_WERROR   "Treat warnings as errors" ON)
 option(CGPIPE_TESTS    "Build the GoogleTest suites" ON)
 option(CGPIPE_BENCH    "Build the Google Benchmark programs" ON)
+option(CGPIPE_FUZZ     "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

@@ -9,7 +9,8 @@
 // Only triangles with a vertex outside one of planes 0..5 are clipped, and only against those
 // planes. Intersections are computed from the inside vertex towards the outside one, so an edge
 // shared by two triangles gets bit-identical new vertices (watertight). Varyings at new vertices
-// are interpolated linearly in clip space, which is correct under perspective.
+// are interpolated linearly in clip space, which is correct under perspective. Clipping runs in
+// double precision: vertices 1e6..1e8 px off screen still give accurate new vertices.
 #pragma once
 
 #include <cmath>
@@ -26,30 +27,31 @@ inline constexpr double kGuardMin = -16384.0;
 inline constexpr double kGuardMax = 32768.0;
 
 struct ClipPlanes {
-  float p[10][4];
+  double p[10][4];
   static constexpr unsigned kClipMask = 0x3F;  // planes that are really clipped against
   static constexpr unsigned kViewMask = 0x3C3; // near, far, view x/y: trivial rejection
 
   /// hw, hh: half viewport size; cx, cy: viewport centre (window pixels).
   void init(double hw, double hh, double cx, double cy) {
     // window x = cx + hw * x/w >= G  <=>  x - ((G - cx) / hw) * w >= 0   (w > 0)
-    const auto g = [](double G, double c, double h) { return static_cast<float>((G - c) / h); };
-    const float lo_x = g(kGuardMin + 1.0, cx, hw), hi_x = g(kGuardMax - 1.0, cx, hw);
-    const float lo_y = g(kGuardMin + 1.0, cy, hh), hi_y = g(kGuardMax - 1.0, cy, hh);
-    const float planes[10][4] = {
+    const auto g = [](double G, double c, double h) { return (G - c) / h; };
+    const double lo_x = g(kGuardMin + 1.0, cx, hw), hi_x = g(kGuardMax - 1.0, cx, hw);
+    const double lo_y = g(kGuardMin + 1.0, cy, hh), hi_y = g(kGuardMax - 1.0, cy, hh);
+    const double planes[10][4] = {
         {0, 0, 1, 1},  {0, 0, -1, 1}, {1, 0, 0, -lo_x}, {-1, 0, 0, hi_x}, {0, 1, 0, -lo_y},
         {0, -1, 0, hi_y}, {1, 0, 0, 1},  {-1, 0, 0, 1},    {0, 1, 0, 1},     {0, -1, 0, 1},
     };
     std::memcpy(p, planes, sizeof p);
   }
-  float dist(int i, const float* v) const {
+  template <class T>
+  double dist(int i, const T* v) const {
     return p[i][0] * v[0] + p[i][1] * v[1] + p[i][2] * v[2] + p[i][3] * v[3];
   }
   /// Bit i set when v is outside plane i.
   unsigned outcode(const float* v) const {
     unsigned c = 0;
     for (int i = 0; i < 10; ++i)
-      if (dist(i, v) < 0.0f) c |= 1u << i;
+      if (dist(i, v) < 0.0) c |= 1u << i;
     return c;
   }
 };
@@ -58,7 +60,7 @@ struct ClipPlanes {
 template <int S>
 struct ClipPolygon {
   static constexpr int kMax = 3 + 6 + 1;  // each plane adds at most one vertex
-  float v[kMax][S];
+  double v[kMax][S];
   int n = 0;
 };
 
@@ -73,17 +75,17 @@ void clip_polygon(ClipPolygon<S>& in, const ClipPlanes& planes, unsigned mask) {
     dst->n = 0;
     const int n = src->n;
     for (int i = 0; i < n; ++i) {
-      const float* a = src->v[i];
-      const float* b = src->v[(i + 1) % n];
-      const float da = planes.dist(pl, a), db = planes.dist(pl, b);
-      if (da >= 0.0f) std::memcpy(dst->v[dst->n++], a, sizeof(float) * S);
+      const double* a = src->v[i];
+      const double* b = src->v[(i + 1) % n];
+      const double da = planes.dist(pl, a), db = planes.dist(pl, b);
+      if (da >= 0.0) std::memcpy(dst->v[dst->n++], a, sizeof(double) * S);
       // A new vertex only for a strict crossing (a vertex on the plane is kept as it is).
-      if ((da > 0.0f && db < 0.0f) || (da < 0.0f && db > 0.0f)) {
-        const float* pin = da > 0.0f ? a : b;   // from the inside vertex ...
-        const float* pout = da > 0.0f ? b : a;  // ... towards the outside one
-        const float din = da > 0.0f ? da : db, dout = da > 0.0f ? db : da;
-        const float t = din / (din - dout);
-        float* o = dst->v[dst->n++];
+      if ((da > 0.0 && db < 0.0) || (da < 0.0 && db > 0.0)) {
+        const double* pin = da > 0.0 ? a : b;   // from the inside vertex ...
+        const double* pout = da > 0.0 ? b : a;  // ... towards the outside one
+        const double din = da > 0.0 ? da : db, dout = da > 0.0 ? db : da;
+        const double t = din / (din - dout);
+        double* o = dst->v[dst->n++];
         for (int k = 0; k < S; ++k) o[k] = pin[k] + t * (pout[k] - pin[k]);
       }
       if (dst->n >= ClipPolygon<S>::kMax - 1) break;  // cannot happen for convex input; be safe
@@ -93,7 +95,7 @@ void clip_polygon(ClipPolygon<S>& in, const ClipPlanes& planes, unsigned mask) {
   }
   if (src != &in) {
     in.n = src->n;
-    std::memcpy(in.v, src->v, sizeof(float) * S * static_cast<size_t>(src->n));
+    std::memcpy(in.v, src->v, sizeof(double) * S * static_cast<size_t>(src->n));
   }
 }
 

@@ -260,13 +260,8 @@ class TileRaster {
     return m;
   }
 
-  /// Barycentric weights of pixel (x, y) from the exact (unbiased) edge values.
-  void barycentrics(int x, int y, float& b0, float& b1, float& b2) const {
-    const Tri& t = *t_;
-    b0 = static_cast<float>(edge_at(0, x, y) + t.bias[0]) * t.inv2A;
-    b1 = static_cast<float>(edge_at(1, x, y) + t.bias[1]) * t.inv2A;
-    b2 = static_cast<float>(edge_at(2, x, y) + t.bias[2]) * t.inv2A;
-  }
+  // Barycentric weights of pixel (x, y): b_k = float(E_k(x, y) + bias_k) * inv2A, from the exact
+  // (unbiased) int64 edge values; the depth and the interpolation loops both compute exactly this.
   float depth_of(float b1, float b2) const {
     const Tri& t = *t_;
     const float z = t.z0 + b1 * t.dz1 + b2 * t.dz2;
@@ -275,19 +270,23 @@ class TileRaster {
 
   template <class Cmp>
   unsigned depth_block(int x, int y, unsigned mask, Cmp cmp) {
+    const Tri& t = *t_;
+    const int64_t e1 = edge_at(1, x, y) + t.bias[1], e2 = edge_at(2, x, y) + t.bias[2];
     unsigned pass = 0;
     for (int j = 0; j < 4; ++j) {
       if (!((mask >> (4 * j)) & 0xFu)) continue;
       float* row = sh_.depth + static_cast<size_t>(y + j) * sh_.W + x;
+      alignas(16) float z[4];
+      for (int i = 0; i < 4; ++i) {  // b1, b2 as above, then depth_of()
+        const float b1 = static_cast<float>(e1 + t.A[1] * i + t.B[1] * j) * t.inv2A;
+        const float b2 = static_cast<float>(e2 + t.A[2] * i + t.B[2] * j) * t.inv2A;
+        z[i] = depth_of(b1, b2);
+      }
       for (int i = 0; i < 4; ++i) {
         const int k = 4 * j + i;
-        if (!((mask >> k) & 1u)) continue;
-        float b0, b1, b2;
-        barycentrics(x + i, y + j, b0, b1, b2);
-        const float z = depth_of(b1, b2);
-        if (cmp(z, row[i])) {
+        if (((mask >> k) & 1u) && cmp(z[i], row[i])) {
           pass |= 1u << k;
-          if (sh_.depth_write) row[i] = z;
+          if (sh_.depth_write) row[i] = z[i];
         }
       }
     }
@@ -345,11 +344,23 @@ class TileRaster {
     alignas(64) float soa[(K > 0 ? K : 1) * N];
     if constexpr (K == 0) soa[0] = 0.0f;
     if constexpr (K > 0) {
+      // Exact edge values per lane: per quad one evaluation, then +A, +B, +A+B for its pixels.
+      alignas(64) int64_t e[3][N];
+      for (int k = 0; k < 3; ++k) {
+        const int64_t A = t.A[k], B = t.B[k], C = t.C[k] + t.bias[k];
+        for (int q = 0; q < Q; ++q) {
+          const int64_t base = A * qx_[q] + B * qy_[q] + C;
+          e[k][4 * q + 0] = base;
+          e[k][4 * q + 1] = base + A;
+          e[k][4 * q + 2] = base + B;
+          e[k][4 * q + 3] = base + A + B;
+        }
+      }
       alignas(64) float b1[N], b2[N], r[N];
-      for (int i = 0; i < N; ++i) {
-        const int q = i >> 2;
-        float b0;
-        barycentrics(qx_[q] + (i & 1), qy_[q] + ((i >> 1) & 1), b0, b1[i], b2[i]);
+      for (int i = 0; i < N; ++i) {  // b_k as above
+        const float b0 = static_cast<float>(e[0][i]) * t.inv2A;
+        b1[i] = static_cast<float>(e[1][i]) * t.inv2A;
+        b2[i] = static_cast<float>(e[2][i]) * t.inv2A;
         r[i] = 1.0f / (b0 * t.iw0 + b1[i] * t.iw1 + b2[i] * t.iw2);
       }
       for (int f = 0; f < K; ++f)
@@ -361,6 +372,10 @@ class TileRaster {
     const cg::float4_t<L> c = FP::template main<L, Ctx>(in, fu_, ctx_);
     alignas(64) float col[4][N];
     for (int k = 0; k < 4; ++k) cg::store_lanes(c[k], col[k]);
+    alignas(64) uint32_t packed[N];  // RGBA8, little-endian byte order r, g, b, a
+    for (int i = 0; i < N; ++i)
+      packed[i] = static_cast<uint32_t>(to_unorm8(col[0][i])) | static_cast<uint32_t>(to_unorm8(col[1][i])) << 8 |
+                  static_cast<uint32_t>(to_unorm8(col[2][i])) << 16 | static_cast<uint32_t>(to_unorm8(col[3][i])) << 24;
 
     for (int q = 0; q < nq_; ++q) {
       const int nc = std::popcount(cov_[q]);
@@ -368,15 +383,17 @@ class TileRaster {
       st_.fragments_shaded += static_cast<uint64_t>(nc);
       st_.helper_lanes += static_cast<uint64_t>(4 - nc);
       st_.fragments_passed_depth += static_cast<uint64_t>(std::popcount(live_[q]));
+      const size_t p0 = static_cast<size_t>(qy_[q]) * sh_.W + static_cast<size_t>(qx_[q]);
+      if (live_[q] == 0xFu && !sh_.rgba32f && !kDump) {  // whole quad: two 8-byte row writes
+        std::memcpy(sh_.rgba8 + p0 * 4, &packed[q * 4], 8);
+        std::memcpy(sh_.rgba8 + (p0 + sh_.W) * 4, &packed[q * 4 + 2], 8);
+        continue;
+      }
       for (int l = 0; l < 4; ++l) {
         if (!((live_[q] >> l) & 1u)) continue;
         const int i = q * 4 + l;
-        const size_t p = static_cast<size_t>(qy_[q] + (l >> 1)) * sh_.W + static_cast<size_t>(qx_[q] + (l & 1));
-        uint8_t* o = sh_.rgba8 + p * 4;
-        o[0] = to_unorm8(col[0][i]);
-        o[1] = to_unorm8(col[1][i]);
-        o[2] = to_unorm8(col[2][i]);
-        o[3] = to_unorm8(col[3][i]);
+        const size_t p = p0 + static_cast<size_t>(l >> 1) * sh_.W + static_cast<size_t>(l & 1);
+        std::memcpy(sh_.rgba8 + p * 4, &packed[i], 4);
         if (sh_.rgba32f) {
           float* f = sh_.rgba32f + p * 4;
           for (int k = 0; k < 4; ++k) f[k] = col[k][i];

@@ -133,7 +133,7 @@ class TriangleSetup {
       return;
     }
     for (int i = 0; i < poly.n; ++i)
-      if (!(poly.v[i][3] > 0.0f)) {  // only (0,0,0,0) survives all planes with w <= 0
+      if (!(poly.v[i][3] > 0.0)) {  // only (0,0,0,0) survives all planes with w <= 0
         ++st.triangles_degenerate;
         return;
       }
@@ -195,12 +195,14 @@ class TriangleSetup {
     return false;
   }
 
-  Result setup(const float* p0, const float* p1, const float* p2) {
-    const float* v[3] = {p0, p1, p2};
+  template <class T>  // float (unclipped input) or double (clipped polygon)
+  Result setup(const T* p0, const T* p1, const T* p2) {
+    const T* v[3] = {p0, p1, p2};
     double wx[3], wy[3], wz[3], iw[3];
     int64_t X[3], Y[3];
     for (int i = 0; i < 3; ++i) {
       const double rw = 1.0 / static_cast<double>(v[i][3]);
+      if (!std::isfinite(rw)) return Result::Degenerate;
       iw[i] = rw;
       wx[i] = cx_ + hw_ * (v[i][0] * rw);
       wy[i] = cy_ + hh_ * (v[i][1] * rw);

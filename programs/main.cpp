@@ -79,7 +79,7 @@ int report(int code, const std::string& message) {
 }
 /// "label: message" unless the message already names the label.
 std::string labelled(const std::string& label, const std::string& message) {
-  if (label.empty() || message.rfind(label, 0) == 0) return message;
+  if (label.empty() || message.rfind(label, 0) == 0 || message.rfind("scene '" + label + "'", 0) == 0) return message;
   return label + ": " + message;
 }
 std::string join(const std::vector<std::string>& v, const char* sep = ", ") {
@@ -387,6 +387,22 @@ int run_command(RunArgs& a) {
     if (d != "color") opts.dumps.push_back(d);
   if (opts.dumps.empty() && !dumps.empty()) opts.dumps.push_back("depth");  // "color" only: still a dump render
 
+  if (!opts.dumps.empty()) {
+    // The renderer checks --dump names before any work: a scene that explains without dumps but
+    // not with them has an unknown dump name, a usage error (the message lists the valid names).
+    auto without = opts;
+    without.dumps.clear();
+    try {
+      (void)cgprog::explain(scene, without);
+    } catch (const cgprog::SceneError& e) {
+      throw InputError(labelled(label, e.what()));
+    }
+    try {
+      (void)cgprog::explain(scene, opts);
+    } catch (const cgprog::SceneError& e) {
+      throw UsageError(labelled(label, e.what()));
+    }
+  }
   if (a.explain) {
     g_activity = "explaining " + label;
     try {

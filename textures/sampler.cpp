@@ -22,6 +22,10 @@ namespace {
 
 constexpr int kMaxLevels = 16;  // 16384 = 2^14: at most 15 levels
 
+// The per-lane helpers must inline into the lane loop (returning small structs through memory
+// otherwise costs a store-forwarding stall per call).
+#define CGT_INLINE [[gnu::always_inline]] inline
+
 struct LevelView {
   const uint8_t* data = nullptr;
   int w = 1, h = 1;
@@ -47,19 +51,19 @@ int fill_levels(const Texture2D& tex, LevelView* views) {
 // ---- coordinates ------------------------------------------------------------------------------
 
 /// NaN -> 0; ±inf and huge values clamped to ±1e30 so that coordinate * size stays finite.
-inline float sanitize(float c) {
+CGT_INLINE float sanitize(float c) {
   if (!(c == c)) return 0.0f;
   return std::clamp(c, -1e30f, 1e30f);
 }
 
 /// A float that holds an integer (floor's result) to int64 without overflow.
-inline int64_t to_index(float f) {
+CGT_INLINE int64_t to_index(float f) {
   constexpr float kLimit = 4.0e18f;
   return static_cast<int64_t>(std::clamp(f, -kLimit, kLimit));
 }
 
 /// GL 4.6 Table 8.20 on an integer texel coordinate.
-inline int wrap_index(int64_t i, int size, Wrap mode, bool pow2) {
+CGT_INLINE int wrap_index(int64_t i, int size, Wrap mode, bool pow2) {
   switch (mode) {
     case Wrap::Repeat:
       if (pow2) return static_cast<int>(i & (size - 1));
@@ -80,21 +84,31 @@ struct Axis {
 };
 
 /// LINEAR: u = coord * size − 0.5, i0 = floor(u), i1 = i0 + 1 (each wrapped), frac = u − floor(u).
-inline Axis linear_axis(float coord, float fsize, int size, Wrap mode, bool pow2) {
+CGT_INLINE Axis linear_axis(float coord, float fsize, int size, Wrap mode, bool pow2) {
   const float u = sanitize(coord) * fsize - 0.5f;
   const float fl = std::floor(u);
   const int64_t k = to_index(fl);
   return {wrap_index(k, size, mode, pow2), wrap_index(k + 1, size, mode, pow2), u - fl};
 }
 /// NEAREST: i = floor(coord * size), wrapped.
-inline int nearest_axis(float coord, float fsize, int size, Wrap mode, bool pow2) {
+CGT_INLINE int nearest_axis(float coord, float fsize, int size, Wrap mode, bool pow2) {
   return wrap_index(to_index(std::floor(sanitize(coord) * fsize)), size, mode, pow2);
 }
 
 /// Weight quantisation of the Hardware precision: round(frac * 256), half up; frac in [0, 1).
-inline uint32_t quantize_weight(float frac) { return static_cast<uint32_t>(frac * 256.0f + 0.5f); }
+CGT_INLINE uint32_t quantize_weight(float frac) { return static_cast<uint32_t>(frac * 256.0f + 0.5f); }
 
 // ---- formats ----------------------------------------------------------------------------------
+
+/// byte / 255.0f for every byte, correctly rounded as the division is.
+struct Unorm8Table {
+  float v[256];
+  constexpr Unorm8Table() : v() {
+    for (int i = 0; i < 256; ++i) v[i] = static_cast<float>(i) / 255.0f;
+  }
+  float operator[](uint8_t i) const { return v[i]; }
+};
+constexpr Unorm8Table kUnorm8{};
 
 template <Format F> struct Traits;
 #define CGT_TRAITS(F, NC, T)                   \
@@ -126,16 +140,16 @@ struct FilterKernel {
   using Acc = std::conditional_t<kInt, uint32_t, float>;
   static constexpr int kBpt = NC * static_cast<int>(sizeof(T));
 
-  static const uint8_t* at(const LevelView& L, int x, int y) {
+  [[gnu::always_inline]] static const uint8_t* at(const LevelView& L, int x, int y) {
     return L.data + (static_cast<size_t>(y) * static_cast<size_t>(L.w) + static_cast<size_t>(x)) * kBpt;
   }
-  static T raw(const uint8_t* p, int c) {
+  [[gnu::always_inline]] static T raw(const uint8_t* p, int c) {
     T v;
     std::memcpy(&v, p + c * sizeof(T), sizeof(T));
     return v;
   }
   /// Decoded float value of channel c.
-  static float decode(const uint8_t* p, int c) {
+  [[gnu::always_inline]] static float decode(const uint8_t* p, int c) {
     const T v = raw(p, c);
     if constexpr (kFloatTexels) {
       return v;
@@ -143,26 +157,26 @@ struct FilterKernel {
       if constexpr (kSrgb) {
         if (c < 3) return detail::srgb_to_linear_table()[v];
       }
-      return static_cast<float>(v) / 255.0f;
+      return kUnorm8[v];  // = v / 255.0f, from a table (a division per texel is the slow part)
     } else {
       return static_cast<float>(v) / 65535.0f;
     }
   }
-  static void fetch(const uint8_t* p, Acc (&r)[4]) {
+  [[gnu::always_inline]] static void fetch(const uint8_t* p, Acc (&r)[4]) {
     for (int c = 0; c < NC; ++c) {
       if constexpr (kInt) r[c] = static_cast<uint32_t>(raw(p, c)) << 16;
       else r[c] = decode(p, c);
     }
   }
 
-  static void nearest(const LevelView& L, const SamplerState& st, float s, float t, Acc (&r)[4]) {
+  [[gnu::always_inline]] static void nearest(const LevelView& L, const SamplerState& st, float s, float t, Acc (&r)[4]) {
     const int x = nearest_axis(s, L.fw, L.w, st.wrap_s, L.pow2w);
     const int y = nearest_axis(t, L.fh, L.h, st.wrap_t, L.pow2h);
     fetch(at(L, x, y), r);
   }
 
   /// Bilinear blend of the four texels given their addresses and the axis fractions.
-  static void blend(const uint8_t* p00, const uint8_t* p10, const uint8_t* p01, const uint8_t* p11, float a,
+  [[gnu::always_inline]] static void blend(const uint8_t* p00, const uint8_t* p10, const uint8_t* p01, const uint8_t* p11, float a,
                     float b, Acc (&r)[4]) {
     if constexpr (kInt) {
       // 8-bit weights; every product and sum exact in uint32 (<= 65535 * 65536).
@@ -184,19 +198,19 @@ struct FilterKernel {
     }
   }
 
-  static void linear(const LevelView& L, const SamplerState& st, float s, float t, Acc (&r)[4]) {
+  [[gnu::always_inline]] static void linear(const LevelView& L, const SamplerState& st, float s, float t, Acc (&r)[4]) {
     const Axis ax = linear_axis(s, L.fw, L.w, st.wrap_s, L.pow2w);
     const Axis ay = linear_axis(t, L.fh, L.h, st.wrap_t, L.pow2h);
     blend(at(L, ax.i0, ay.i0), at(L, ax.i1, ay.i0), at(L, ax.i0, ay.i1), at(L, ax.i1, ay.i1), ax.frac, ay.frac, r);
   }
 
-  static void sample_level(const LevelView& L, const SamplerState& st, bool lin, float s, float t, Acc (&r)[4]) {
+  [[gnu::always_inline]] static void sample_level(const LevelView& L, const SamplerState& st, bool lin, float s, float t, Acc (&r)[4]) {
     if (lin) linear(L, st, s, t, r);
     else nearest(L, st, s, t, r);
   }
 
   /// Acc of one level to float.
-  static float finish1(Acc v) {
+  [[gnu::always_inline]] static float finish1(Acc v) {
     if constexpr (kInt) return static_cast<float>(static_cast<double>(v) / (kMaxCode * 65536.0));
     else return v;
   }
@@ -212,13 +226,13 @@ struct LevelChoice {
   bool linear = false;
 };
 
-inline bool filter_is_linear(Filter f) {
+CGT_INLINE bool filter_is_linear(Filter f) {
   return f == Filter::Linear || f == Filter::LinearMipmapNearest || f == Filter::LinearMipmapLinear;
 }
 inline bool filter_has_mip(Filter f) { return f != Filter::Nearest && f != Filter::Linear; }
 
 /// GL 4.6 §8.14: magnification when lambda <= 0 (c = 0) or lambda is NaN; then mipmap selection.
-inline LevelChoice choose_levels(const SamplerState& st, float lambda, int q) {
+CGT_INLINE LevelChoice choose_levels(const SamplerState& st, float lambda, int q) {
   LevelChoice c;
   if (!(lambda > 0.0f)) {
     c.linear = filter_is_linear(st.mag_filter);
@@ -274,7 +288,7 @@ inline bool needs_lod(const SamplerState& st, int levels) {
 
 /// Sample one lane (2D or one cube face) given its levels and lambda. Writes 4 floats to res.
 template <class K>
-inline void sample_lane(const LevelView* views, int q, const SamplerState& st, float lambda, float s, float t,
+CGT_INLINE void sample_lane(const LevelView* views, int q, const SamplerState& st, float lambda, float s, float t,
                         float (&res)[4], uint64_t& texels) {
   using Acc = typename K::Acc;
   const LevelChoice c = choose_levels(st, lambda, q);
@@ -354,9 +368,35 @@ inline void face_axes(int face, float x, float y, float z, float& sc, float& tc,
   }
 }
 
-inline float face_coord(float c, float ma) {
+CGT_INLINE float face_coord(float c, float ma) {
   const float v = 0.5f * (c / ma + 1.0f);
   return v == v ? v : 0.5f;
+}
+
+/// GL 4.6 Table 8.19 with the tie rule z before y before x (see sampler.h).
+CGT_INLINE CubeCoord select_face(float x, float y, float z) {
+  if (!(x == x) || !(y == y) || !(z == z)) return {4, 0.5f, 0.5f};
+  const float ax = std::fabs(x), ay = std::fabs(y), az = std::fabs(z);
+  int face;
+  float sc, tc, ma;
+  if (az >= ax && az >= ay) {
+    face = z >= 0.0f ? 4 : 5;
+    ma = az;
+    sc = z >= 0.0f ? x : -x;
+    tc = -y;
+  } else if (ay >= ax) {
+    face = y >= 0.0f ? 2 : 3;
+    ma = ay;
+    sc = x;
+    tc = y >= 0.0f ? z : -z;
+  } else {
+    face = x >= 0.0f ? 0 : 1;
+    ma = ax;
+    sc = x >= 0.0f ? -z : z;
+    tc = -y;
+  }
+  if (ma == 0.0f) return {4, 0.5f, 0.5f};
+  return {face, face_coord(sc, ma), face_coord(tc, ma)};
 }
 
 /// (s, t) of a direction projected onto a given face (for the LOD of a quad).
@@ -382,7 +422,7 @@ bool seamless_texel(const LevelView* all, int level, int f, int i, int j, float 
   if (iout || jout) {
     // The direction through the (virtual) texel centre lands on the neighbouring face.
     const auto d = cube_texel_direction(static_cast<CubeFace>(f), i, j, N);
-    const CubeCoord cc = cube_face_coord(static_cast<float>(d[0]), static_cast<float>(d[1]), static_cast<float>(d[2]));
+    const CubeCoord cc = select_face(static_cast<float>(d[0]), static_cast<float>(d[1]), static_cast<float>(d[2]));
     face = cc.face;
     i = std::clamp(static_cast<int>(std::floor(cc.s * static_cast<float>(N))), 0, N - 1);
     j = std::clamp(static_cast<int>(std::floor(cc.t * static_cast<float>(N))), 0, N - 1);
@@ -443,13 +483,13 @@ void sampleCube_impl(const TextureCube& cube, const SamplerState& st, const floa
   const float size = static_cast<float>(cube.size());
   const bool lod_needed = needs_lod(st, nl);
   for (int i = 0; i < n; ++i) {
-    const CubeCoord cc = cube_face_coord(x[i], y[i], z[i]);
+    const CubeCoord cc = select_face(x[i], y[i], z[i]);
     float lambda = 0.0f;
     if (lod_needed) {
       if (n % 4 == 0) {
         // Per quad: lanes 0, 1, 2 projected onto the face lane 0 selects.
         const int b = i & ~3;
-        const CubeCoord c0 = i == b ? cc : cube_face_coord(x[b], y[b], z[b]);
+        const CubeCoord c0 = i == b ? cc : select_face(x[b], y[b], z[b]);
         float s1, t1, s2, t2;
         project_on_face(c0.face, x[b + 1], y[b + 1], z[b + 1], s1, t1);
         project_on_face(c0.face, x[b + 2], y[b + 2], z[b + 2], s2, t2);
@@ -529,30 +569,7 @@ void fill_constant(float* out, int n, float r, float g, float b, float a) {
 
 }  // namespace
 
-CubeCoord cube_face_coord(float x, float y, float z) {
-  if (!(x == x) || !(y == y) || !(z == z)) return {4, 0.5f, 0.5f};
-  const float ax = std::fabs(x), ay = std::fabs(y), az = std::fabs(z);
-  int face;
-  float sc, tc, ma;
-  if (az >= ax && az >= ay) {
-    face = z >= 0.0f ? 4 : 5;
-    ma = az;
-    sc = z >= 0.0f ? x : -x;
-    tc = -y;
-  } else if (ay >= ax) {
-    face = y >= 0.0f ? 2 : 3;
-    ma = ay;
-    sc = x;
-    tc = y >= 0.0f ? z : -z;
-  } else {
-    face = x >= 0.0f ? 0 : 1;
-    ma = ax;
-    sc = x >= 0.0f ? -z : z;
-    tc = -y;
-  }
-  if (ma == 0.0f) return {4, 0.5f, 0.5f};
-  return {face, face_coord(sc, ma), face_coord(tc, ma)};
-}
+CubeCoord cube_face_coord(float x, float y, float z) { return select_face(x, y, z); }
 
 void sample2D(const Sampler2D& sampler, const float* s, const float* t, int n, float* out, float lod) {
   if (n <= 0) return;

@@ -209,6 +209,16 @@ int run_child(const Options& o) {
           cg->draw_frame(&st);
           r["cg_stats_frame_ms"] = ms_since(t0);
           r["cg_stats"] = json::parse(st.to_json());
+          r["cg_stage"] = {{"ms_vertex", st.ms_vertex},
+                           {"ms_setup_bin", st.ms_setup_bin},
+                           {"ms_raster_shade", st.ms_raster_shade},
+                           {"fragments_shaded", st.fragments_shaded},
+                           {"helper_lanes", st.helper_lanes},
+                           {"quads", st.quads},
+                           {"triangles_in", st.triangles_in},
+                           {"tiles_empty", st.tiles_empty},
+                           {"tiles_partial", st.tiles_partial},
+                           {"tiles_full", st.tiles_full}};
           cg->draw_coverage();
           std::vector<uint8_t> cg_cov_img(cg->rgba8(), cg->rgba8() + bytes);
           const auto cg_cov = lpbench::coverage_mask(cg_cov_img.data(), size, size);
@@ -325,7 +335,10 @@ int run_parent(const Options& o, const std::string& self) {
                                      "--image-size", std::to_string(o.image_size)};
     if (!c.cgpipe) args.push_back("--child-no-cgpipe");
     std::fprintf(stderr, "running %s with LP_NUM_THREADS=%d, sizes %s\n", c.driver.c_str(), c.threads, c.sizes.c_str());
-    const int rc = spawn_child(args, {{"GALLIUM_DRIVER", c.driver}, {"LP_NUM_THREADS", std::to_string(c.threads)}});
+    const int rc = spawn_child(args, {{"GALLIUM_DRIVER", c.driver},
+                                      {"LP_NUM_THREADS", std::to_string(c.threads)},
+                                      // Always measure the JIT compile in the first frame, not a disk-cache hit.
+                                      {"MESA_SHADER_CACHE_DISABLE", "true"}});
     if (rc != 0) {
       std::fprintf(stderr, "error: child %s LP_NUM_THREADS=%d exited with %d\n", c.driver.c_str(), c.threads, rc);
       return 1;
@@ -343,7 +356,7 @@ int run_parent(const Options& o, const std::string& self) {
   md << "\nms/frame: median (min–max) over " << o.frames << " frames after " << o.warmup
      << " warm-up frames, alternating cgpipe and llvmpipe. Speed-up = llvmpipe median / cgpipe median. "
         "Mfrag/s = covered pixels / median. First frame: cgpipe's first draw after preparation; llvmpipe's "
-        "first draw after link (includes the JIT compile of the shader variant). Colour: max / mean |Δ| "
+        "first draw after link (includes the LLVM compile of the shader variants; Mesa's disk shader cache is off). Colour: max / mean |Δ| "
         "(1/255, RGB, pixels covered in both) / share of pixels differing at all / share differing by more than 4.\n\n";
   md << "| scene | normalize | size | threads | cgpipe ms | llvmpipe ms | speed-up | cgpipe Mfrag/s | llvmpipe Mfrag/s "
         "| first frame cg / lp ms | coverage differs (px) | colour cg vs lp |\n";
@@ -398,7 +411,7 @@ int run_parent(const Options& o, const std::string& self) {
   for (const auto& c : all["children"]) {
     if (c["driver"] != "llvmpipe") continue;
     for (const auto& r : c["runs"]) {
-      const json& s = r["cg_stats"];
+      const json& s = r["cg_stage"];
       auto num = [&](const char* k) { return s.contains(k) ? s[k].get<double>() : -1.0; };
       md << "| " << r["scene"].get<std::string>() << " | " << r["normalize"].get<std::string>() << " | "
          << r["size"].get<int>() << "² | " << r["threads"].get<int>() << " | "

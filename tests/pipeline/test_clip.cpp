@@ -46,8 +46,14 @@ TEST(Clipping, GroundPlaneReachingBehindTheEye) {
       if (hit && ny < -0.1) {
         const float* c = fb.rgba32f() + (y * W + x) * 4;
         const double ex = -nx / ny, ez = 1.0 / ny;
-        EXPECT_NEAR(c[0], ex, 1e-4 * std::max(1.0, std::fabs(ex))) << x << "," << y;
-        EXPECT_NEAR(c[1], ez, 1e-4 * std::max(1.0, std::fabs(ez))) << x << "," << y;
+        // Tolerance: float rounding, plus moving the geometry by two 1/256-pixel snapping steps
+        // (d/dnx, d/dny of the analytic values times the NDC size of two sub-pixel steps).
+        const double snap = 2.0 * 2.0 / (W * 256.0);
+        const double tx = 1e-5 * std::fabs(ex) + snap * (std::fabs(1.0 / ny) + std::fabs(nx / (ny * ny)));
+        const double tz = 1e-5 * std::fabs(ez) + snap * std::fabs(1.0 / (ny * ny));
+        EXPECT_NEAR(c[0], ex, tx) << x << "," << y;
+        EXPECT_NEAR(c[1], ez, tz) << x << "," << y;
+        EXPECT_LT(tz, 1e-2 * std::fabs(ez));  // still a meaningful check
         ++checked;
       }
     }
@@ -68,8 +74,8 @@ TEST(Clipping, HugeTrianglesCoverTheViewportWithCorrectVaryings) {
     for (int y = 0; y < H; y += 7)
       for (int x = 0; x < W; x += 11) {
         const float* c = fb.rgba32f() + (y * W + x) * 4;
-        ASSERT_NEAR(c[0], 2.0 * (x + 0.5) / W - 1.0, 2e-3) << scale << " " << x << "," << y;
-        ASSERT_NEAR(c[1], 2.0 * (y + 0.5) / H - 1.0, 2e-3) << scale << " " << x << "," << y;
+        ASSERT_NEAR(c[0], 2.0 * (x + 0.5) / W - 1.0, 1e-4) << scale << " " << x << "," << y;
+        ASSERT_NEAR(c[1], 2.0 * (y + 0.5) / H - 1.0, 1e-4) << scale << " " << x << "," << y;
       }
   }
 }

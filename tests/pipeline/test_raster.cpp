@@ -95,7 +95,7 @@ TEST(FillRule, GridsHitEveryPixelOnce) {
   };
   const Case cases[] = {{256, 256, 4, 0.0, true},  // lines at the 64-pixel tile borders
                         {256, 256, 16, 0.0, true}, // 16-pixel block borders
-                        {256, 256, 13, 0.4, false}, {320, 200, 23, 0.45, false}, {97, 61, 9, 0.3, false}};
+                        {256, 256, 13, 0.2, false}, {320, 200, 23, 0.2, false}, {97, 61, 9, 0.2, false}};  // <= 0.2: cells stay convex
   for (const Case& cs : cases) {
     cgp::Framebuffer fb(cs.w, cs.h);
     std::uniform_real_distribution<double> u(-cs.jitter, cs.jitter);
@@ -206,7 +206,7 @@ TEST(Topology, StripsFansQuadsKeepWindingAndCounts) {
   st.cull = CullFace::Back;
   // Strip: zig-zag band, bottom then top, left to right: GL gives every triangle the same facing.
   std::vector<Vertex> strip;
-  for (int i = 0; i < 10; ++i) strip.push_back(win(fb, 5 + 20 * i + (i & 1) * 3, (i & 1) ? 50 : 10));
+  for (int i = 0; i < 10; ++i) strip.push_back(win(fb, 5 + 20 * i + (i & 1) * 3, (i & 1) ? 10 : 50));  // top, bottom, ...
   st.topology = Topology::TriangleStrip;
   auto s = draw<testprog::FlatFP>(fb, st, strip);
   EXPECT_EQ(s.triangles_in, 8u);
@@ -249,7 +249,7 @@ TEST(Topology, StripsFansQuadsKeepWindingAndCounts) {
 TEST(Topology, PrimitiveRestartAndBadIndices) {
   cgp::Framebuffer fb(64, 64);
   std::vector<Vertex> v;
-  for (int i = 0; i < 8; ++i) v.push_back(win(fb, 4 + 8 * i, (i & 1) ? 40 : 10));
+  for (int i = 0; i < 8; ++i) v.push_back(win(fb, 4 + 8 * i, (i & 1) ? 10 : 40));
   RasterState st;
   st.topology = Topology::TriangleStrip;
   st.cull = CullFace::Back;

@@ -1,1 +1,17 @@
 # tests for programs/ (owned by the programs work)
+#   test_programs_units   the Chapter 8 programs at single points (L = float and lanes), GLU matrices
+#   test_programs_geometry wall, room, torus patch, sphere, OBJ reader, §8.4 tangents
+#   test_programs_scenes  built-in scenes, validate(), animation frames
+#   test_programs_render  scene renders: spec numbers, goldens (CGPIPE_UPDATE_GOLDEN=1 rewrites them),
+#                         math vs cube map, explain(), determinism across threads and lane modes
+cgpipe_add_test(test_programs_units test_units.cpp)
+target_link_libraries(test_programs_units PRIVATE cgpipe_programs)
+cgpipe_add_test(test_programs_geometry test_geometry.cpp)
+target_link_libraries(test_programs_geometry PRIVATE cgpipe_programs)
+cgpipe_add_test(test_programs_scenes test_scenes.cpp)
+target_link_libraries(test_programs_scenes PRIVATE cgpipe_programs)
+cgpipe_add_test(test_programs_render test_render.cpp)
+target_link_libraries(test_programs_render PRIVATE cgpipe_programs)
+target_compile_definitions(test_programs_render PRIVATE CGPIPE_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
+
+# ---- CLI tests (tests/programs/cli_*): the CLI engineer gives the lead the lines to add here ----

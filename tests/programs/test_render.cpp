@@ -1,0 +1,243 @@
+// Scene renders: the spec's pixel numbers, golden images, math vs cube map, explain(), determinism.
+//
+// Goldens: tests/programs/golden/<scene>.png (RGB, top row first). CGPIPE_UPDATE_GOLDEN=1 rewrites
+// them. A render matches its golden when at least 99.9 % of the pixels have every channel within 2
+// levels (and none differs by more than 32): rasterization ties and filtering may move by a level
+// between compilers, but a changed program or scene moves far more pixels.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cstdlib>
+#include <filesystem>
+
+#include "programs/scene.h"
+#include "textures/image_io.h"
+#include "textures/normalmap.h"
+
+using namespace cgprog;
+
+namespace {
+
+using RGB = std::array<int, 3>;
+
+RGB px(const cgp::Framebuffer& fb, int x, int y) {  // GL window coordinates (row 0 = bottom)
+  const uint8_t* p = fb.rgba8() + (static_cast<size_t>(y) * fb.width() + x) * 4;
+  return {p[0], p[1], p[2]};
+}
+
+const RGB kClear{26, 77, 153};
+
+void expect_near(const RGB& got, const RGB& want, int tol, const std::string& what) {
+  for (int c = 0; c < 3; ++c)
+    EXPECT_NEAR(got[c], want[c], tol) << what << " channel " << c << ": got (" << got[0] << ", " << got[1] << ", "
+                                      << got[2] << ")";
+}
+
+RenderOptions inline_opts() {
+  RenderOptions o;
+  o.threads = 0;
+  return o;
+}
+
+Scene with_method(Scene s, tex::NormalizeMethod m) {
+  s.normalize_cube.method = m;
+  return s;
+}
+
+}  // namespace
+
+TEST(BrickMap, FlatAtTheSpecsProbePointsOnLevel0) {
+  // spec §6.3: the texels around uv (0.5, 0.5) and (0, 0.5) are flat. Bilinear lookups there read
+  // level-0 texels x in {63, 64} and {127, 0}, rows {63, 64}.
+  Scene s = builtin_scene("wall");
+  tex::Texture2D t = tex::make_normal_map(tex::brick_height_field(s.normal_map.size), s.normal_map.normal_map,
+                                          s.normal_map.format, s.normal_map.mipmaps);
+  for (int x : {63, 64, 127, 0})
+    for (int y : {63, 64}) {
+      const uint8_t* b = t.level(0).data.data() + (static_cast<size_t>(y) * 128 + x) * 3;
+      EXPECT_EQ(b[0], 128) << x << "," << y;
+      EXPECT_EQ(b[1], 128) << x << "," << y;
+      EXPECT_GE(b[2], 254) << x << "," << y;
+    }
+}
+
+TEST(Render, WallCentreAndExtent) {  // spec §6.4
+  RenderResult r = render(builtin_scene("wall"), inline_opts());
+  RGB c = px(r.framebuffer, 200, 200);
+  expect_near(c, {75, 75, 75}, 3, "wall centre (cube map)");
+  EXPECT_EQ(px(r.framebuffer, 104, 200), kClear);  // outside x ≈ 108.8 … 291.2
+  EXPECT_NE(px(r.framebuffer, 113, 200), kClear);
+  EXPECT_NE(px(r.framebuffer, 287, 200), kClear);
+  EXPECT_EQ(px(r.framebuffer, 296, 200), kClear);
+  RenderResult m = render(with_method(builtin_scene("wall"), tex::NormalizeMethod::Math), inline_opts());
+  expect_near(px(m.framebuffer, 200, 200), {77, 77, 77}, 3, "wall centre (math)");
+}
+
+TEST(Render, SpecularWallCentre) {  // spec §6.5
+  RenderResult r = render(builtin_scene("specular-wall"), inline_opts());
+  expect_near(px(r.framebuffer, 200, 200), {121, 109, 58}, 3, "specular-wall centre");
+}
+
+TEST(Render, TorusTopAndHole) {  // spec §6.6
+  RenderResult r = render(builtin_scene("torus"), inline_opts());
+  expect_near(px(r.framebuffer, 330, 200), {255, 204, 130}, 4, "torus top");
+  EXPECT_EQ(px(r.framebuffer, 200, 200), kClear);  // through the hole
+  // the outer silhouette: (8,0,0) at x ≈ 354, the tangent from the eye at x ≈ 357.8 (by hand)
+  EXPECT_NE(px(r.framebuffer, 352, 200), kClear);
+  EXPECT_EQ(px(r.framebuffer, 362, 200), kClear);
+}
+
+TEST(Render, LightMarkerIsDrawnOverTheWall) {
+  Scene s = builtin_scene("wall");
+  s.light_position = {0, 0, 4};  // in front of the wall's centre
+  RenderResult r = render(s, inline_opts());
+  // (0.8, 0.8, 0.1) rounded to bytes: (204, 204, 26)
+  EXPECT_EQ(px(r.framebuffer, 200, 200), (RGB{204, 204, 26}));
+  s.draw_light_marker = false;
+  EXPECT_NE(px(render(s, inline_opts()).framebuffer, 200, 200), (RGB{204, 204, 26}));
+}
+
+TEST(Render, FloorCullsTheFrontWall) {
+  // with culling the eye outside the room sees the back wall through the culled front wall
+  Scene s = builtin_scene("floor");
+  RenderResult culled = render(s, inline_opts());
+  s.cull = cgp::CullFace::None;
+  RenderResult open = render(s, inline_opts());
+  EXPECT_NE(culled.framebuffer.hash(), open.framebuffer.hash());
+}
+
+class Golden : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(Golden, MatchesTheStoredImage) {
+  const std::string name = GetParam();
+  RenderResult r = render(builtin_scene(name), RenderOptions{});
+  const cgp::Framebuffer& fb = r.framebuffer;
+  const std::string path = std::string(CGPIPE_GOLDEN_DIR) + "/" + name + ".png";
+  if (const char* u = std::getenv("CGPIPE_UPDATE_GOLDEN"); u && std::string(u) == "1") {
+    std::vector<uint8_t> rgb(static_cast<size_t>(fb.width()) * fb.height() * 3);
+    for (size_t i = 0; i < static_cast<size_t>(fb.width()) * fb.height(); ++i)
+      for (int c = 0; c < 3; ++c) rgb[i * 3 + c] = fb.rgba8()[i * 4 + c];
+    tex::write_png8(path, fb.width(), fb.height(), 3, rgb.data(), /*bottom_up=*/true);
+    GTEST_SKIP() << "wrote " << path;
+  }
+  ASSERT_TRUE(std::filesystem::exists(path)) << path << " missing: run with CGPIPE_UPDATE_GOLDEN=1";
+  tex::ImageData g = tex::read_image(path);
+  ASSERT_EQ(g.width, fb.width());
+  ASSERT_EQ(g.height, fb.height());
+  ASSERT_GE(g.channels, 3);
+  size_t off = 0, worst = 0;
+  for (int y = 0; y < fb.height(); ++y)
+    for (int x = 0; x < fb.width(); ++x) {
+      RGB p = px(fb, x, y);
+      int d = 0;
+      for (int c = 0; c < 3; ++c) {
+        int gv = static_cast<int>(g.at(x, fb.height() - 1 - y, c) * 255.0f + 0.5f);
+        d = std::max(d, std::abs(gv - p[c]));
+      }
+      if (d > 2) ++off;
+      worst = std::max(worst, static_cast<size_t>(d));
+    }
+  const size_t total = static_cast<size_t>(fb.width()) * fb.height();
+  EXPECT_LE(off * 1000, total) << off << " pixels differ by more than 2 levels";
+  EXPECT_LE(worst, 32u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Builtin, Golden, ::testing::ValuesIn(builtin_scene_names()),
+                         [](const auto& info) {
+                           std::string n = info.param;
+                           std::replace(n.begin(), n.end(), '-', '_');
+                           return n;
+                         });
+
+class MathVsCube : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(MathVsCube, DifferOnlyOnBumpMappedPixelsAndOnlyALittle) {
+  Scene s = builtin_scene(GetParam());
+  RenderResult cube = render(s, RenderOptions{});
+  RenderResult math = render(with_method(s, tex::NormalizeMethod::Math), RenderOptions{});
+  const cgp::Framebuffer &a = cube.framebuffer, &b = math.framebuffer;
+  size_t covered = 0, big = 0;
+  int worst = 0;
+  for (int y = 0; y < a.height(); ++y)
+    for (int x = 0; x < a.width(); ++x) {
+      RGB p = px(a, x, y), q = px(b, x, y);
+      ASSERT_EQ(p == kClear, q == kClear) << "coverage differs at " << x << "," << y;
+      if (p == kClear) continue;
+      ++covered;
+      int d = 0;
+      for (int c = 0; c < 3; ++c) d = std::max(d, std::abs(p[c] - q[c]));
+      worst = std::max(worst, d);
+      if (d > 8) ++big;
+    }
+  EXPECT_GT(covered, 1000u);
+  // the 8-bit cube map's bias is a few levels; the specular power (x8) can amplify it near highlights
+  EXPECT_LE(big * 100, covered) << big << " of " << covered << " pixels differ by more than 8 levels";
+  EXPECT_LE(worst, 24) << "largest difference";
+  EXPECT_NE(a.hash(), b.hash()) << "the normalize method had no effect";
+}
+
+INSTANTIATE_TEST_SUITE_P(Builtin, MathVsCube, ::testing::ValuesIn(builtin_scene_names()),
+                         [](const auto& info) {
+                           std::string n = info.param;
+                           std::replace(n.begin(), n.end(), '-', '_');
+                           return n;
+                         });
+
+TEST(Explain, InterpolatesOnlyWhatTheFragmentProgramReads) {
+  cgp::Explanation w = explain(builtin_scene("wall"));
+  EXPECT_EQ(w.interpolated_floats, 5);  // normalMapTexCoord (2) + lightDir (3)
+  EXPECT_EQ(w.varyings.size(), 2u);
+  cgp::Explanation t = explain(builtin_scene("torus"));
+  EXPECT_EQ(t.interpolated_floats, 8);  // 2 + 3 + 3
+  auto has_depth = [](const cgp::Explanation& e) {
+    return std::any_of(e.buffers.begin(), e.buffers.end(), [](const std::string& b) { return b.find("depth") != std::string::npos; });
+  };
+  EXPECT_TRUE(has_depth(w));
+  Scene nd = builtin_scene("wall");
+  nd.depth_test = false;
+  EXPECT_FALSE(has_depth(explain(nd)));
+  RenderResult r = render(nd, inline_opts());
+  EXPECT_EQ(r.framebuffer.depth(), nullptr);
+  EXPECT_FALSE(has_depth(r.explanation));
+}
+
+TEST(Determinism, ThreadsAndLaneModesGiveTheSameBits) {
+  Scene s = builtin_scene("torus");
+  uint64_t ref = 0;
+  for (int threads : {0, 1, 2}) {
+    for (auto lanes : {cgp::LaneMode::Simd, cgp::LaneMode::Scalar}) {
+      RenderOptions o;
+      o.threads = threads;
+      o.lanes = lanes;
+      uint64_t h = render(s, o).framebuffer.hash();
+      if (ref == 0) ref = h;
+      EXPECT_EQ(h, ref) << "threads " << threads << " lanes " << static_cast<int>(lanes);
+    }
+  }
+}
+
+TEST(Dumps, NamedValuesAndDepth) {
+  RenderOptions o = inline_opts();
+  o.dumps = {"light", "lightDir", "depth"};
+  RenderResult r = render(builtin_scene("wall"), o);
+  auto find = [&](const std::string& n) -> const cgp::DumpBuffers::Buffer* {
+    for (auto& b : r.dumps.buffers)
+      if (b.name == n) return &b;
+    return nullptr;
+  };
+  ASSERT_NE(find("light"), nullptr);
+  EXPECT_EQ(find("light")->components, 3);
+  ASSERT_NE(find("lightDir"), nullptr);
+  ASSERT_NE(find("depth"), nullptr);
+  EXPECT_EQ(find("depth")->components, 1);
+  EXPECT_NE(std::find(r.dump_names.begin(), r.dump_names.end(), "normal"), r.dump_names.end());
+  o.dumps = {"nonsense"};
+  EXPECT_THROW(render(builtin_scene("wall"), o), SceneError);
+}
+
+TEST(Render, ValidatesFirst) {
+  Scene s = builtin_scene("wall");
+  s.width = 0;
+  EXPECT_THROW(render(s), SceneError);
+}
