@@ -59,6 +59,8 @@ extern "C" void on_sigint(int) { g_interrupted = 1; }
 std::string g_activity = "starting";
 
 void install_sigint_handler() {
+  struct sigaction old {};
+  if (sigaction(SIGINT, nullptr, &old) == 0 && old.sa_handler == SIG_IGN) return;  // a background job: stay deaf
   struct sigaction sa {};
   sa.sa_handler = on_sigint;
   sigemptyset(&sa.sa_mask);
@@ -270,6 +272,10 @@ Rendered render_scene(const Scene& s, const cgprog::RenderOptions& opts, const s
     r.ms = ms_since(t0);
     return r;
   } catch (const cgprog::SceneError& e) {
+    // render() checks --dump names before any work and names the flag: an unknown name is a usage
+    // error (its message lists the valid names).
+    if (!opts.dumps.empty() && std::string_view(e.what()).find("--dump '") != std::string_view::npos)
+      throw UsageError(labelled(label, e.what()));
     throw InputError(labelled(label, e.what()));
   } catch (const tex::Error& e) {
     throw InputError(labelled(label, e.what()));
@@ -387,22 +393,6 @@ int run_command(RunArgs& a) {
     if (d != "color") opts.dumps.push_back(d);
   if (opts.dumps.empty() && !dumps.empty()) opts.dumps.push_back("depth");  // "color" only: still a dump render
 
-  if (!opts.dumps.empty()) {
-    // The renderer checks --dump names before any work: a scene that explains without dumps but
-    // not with them has an unknown dump name, a usage error (the message lists the valid names).
-    auto without = opts;
-    without.dumps.clear();
-    try {
-      (void)cgprog::explain(scene, without);
-    } catch (const cgprog::SceneError& e) {
-      throw InputError(labelled(label, e.what()));
-    }
-    try {
-      (void)cgprog::explain(scene, opts);
-    } catch (const cgprog::SceneError& e) {
-      throw UsageError(labelled(label, e.what()));
-    }
-  }
   if (a.explain) {
     g_activity = "explaining " + label;
     try {

@@ -673,6 +673,21 @@ Scene parse_scene(std::string_view text, const std::string& filename, const fs::
     std::replace(what.begin(), what.end(), '\n', ' ');
     throw SceneError(filename + ":" + std::to_string(p.line) + ":" + std::to_string(p.column) +
                      ": invalid JSON: " + what);
+  } catch (const json::out_of_range& e) {
+    // "number overflow parsing '1e999'": nlohmann gives no position; find the literal's first use.
+    std::string what = e.what();
+    if (auto k = what.find("] "); k != std::string::npos) what = what.substr(k + 2);
+    size_t offset = 0;
+    if (auto q = what.find('\''); q != std::string::npos) {
+      auto q2 = what.find('\'', q + 1);
+      if (q2 != std::string::npos) {
+        auto at = text.find(what.substr(q + 1, q2 - q - 1));
+        if (at != std::string_view::npos) offset = at;
+      }
+    }
+    TextPosition p = text_position(text, offset);
+    throw SceneError(filename + ":" + std::to_string(p.line) + ":" + std::to_string(p.column) + ": " + what +
+                     " (numbers must be finite and within float range)");
   }
   try {
     Reader reader(text, filename, resolve_dir);

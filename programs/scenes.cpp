@@ -81,6 +81,7 @@ cg::float4x4_t<float> model_view_projection(const Scene& s) {
 Scene apply_animation(const Scene& in) {
   Scene s = in;
   const int n = in.animation.frame;
+  if (n == 0) return s;  // frame 0 is the scene as written (the built-ins hold the Toolkit's start)
   const double myPi = 3.14159265358979323846;
   if (in.animation.kind == "light-orbit") {
     // 21/22 idle(): lightAngle += 0.008; if (lightAngle > 2*myPi) lightAngle -= 2*myPi;  (float variable)
