@@ -342,6 +342,11 @@ int render_all(const std::string& dir_arg, const std::string& size, int threads,
 }
 
 int run_command(RunArgs& a) {
+  if (a.scene == "all") {
+    if (!a.dump.empty() || !a.frames.empty() || a.explain || a.print_scene || a.stats)
+      throw UsageError("'run all' takes only -o DIR, --size, --threads, --lanes, -q");
+    return render_all(a.output, a.size, a.threads, a.lanes, a.quiet);
+  }
   // Flags are checked before anything is read or rendered.
   cgprog::ImageKind kind{};
   if (!a.output.empty() && !cgprog::image_kind(a.output, kind))
@@ -371,11 +376,6 @@ int run_command(RunArgs& a) {
     sequence = true;
   }
   if (a.o_frame && *a.o_frame && a.frame < 0) throw UsageError("--frame: expected a frame number >= 0");
-
-  if (a.scene == "all") {
-    if (!a.dump.empty() || sequence || a.explain || a.print_scene) throw UsageError("'run all' takes only -o DIR, --size, --threads, --lanes");
-    return render_all(a.output.empty() ? "" : a.output, a.size, a.threads, a.lanes, a.quiet);
-  }
 
   std::string label;
   Scene scene = load_source(a.scene, label);
@@ -526,7 +526,7 @@ int real_main(int argc, char** argv) {
   run->add_option("--threads", a.threads, "Worker threads: -1 all cores (default), 0 inline");
   run->add_option("--lanes", a.lanes, "Fragment lanes: simd (default) or scalar (the reference)");
   run->add_option("--normalize", a.normalize, "Normalization: cubemap (default), math, reference, none");
-  run->add_option("--math", a.math, "Math normalization (implies --normalize math): float, reference, rsqrt_estimate, ...");
+  run->add_option("--math", a.math, "Math normalization (implies --normalize math): float, reference, rsqrt, rsqrt-newton, bit-trick, half, fixed, none");
   a.o_renormalize = run->add_flag("--renormalize,!--no-renormalize", a.renormalize, "Normalize again after the cube lookup");
   a.o_cube_size = run->add_option("--cube-size", a.cube_size, "Normalization cube face size (default 32)");
   run->add_option("--cube-format", a.cube_format, "Cube texel format: rgb8 (default), rgb16, rgb32f");
@@ -562,6 +562,13 @@ int real_main(int argc, char** argv) {
 
   cgprog::add_texture_commands(app);
 
+  if (argc > 1 && argv[1][0] != '-') {
+    std::vector<std::string> commands;
+    for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) commands.push_back(sub->get_name());
+    if (std::find(commands.begin(), commands.end(), argv[1]) == commands.end())
+      throw UsageError(std::string("unknown command '") + argv[1] + "'; commands: " + join(commands) +
+                       " (see 'cgpipe --help')");
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::RuntimeError& e) {  // a texture command's callback asked for an exit code

@@ -14,6 +14,16 @@
 
 namespace fs = std::filesystem;
 
+// OpenImageIO 2.4's PNG reader leaks its error string when libpng longjmps out of a read of a
+// truncated file (PNGInput::PngReadCallback); not ours. LeakSanitizer reads these hooks; the full
+// (slow) unwinder is needed for the suppression to see OpenImageIO's frame.
+extern "C" const char* __asan_default_options();
+extern "C" const char* __asan_default_options() { return "fast_unwind_on_malloc=0"; }
+extern "C" const char* __lsan_default_suppressions();
+extern "C" const char* __lsan_default_suppressions() {
+  return "leak:OpenImageIO_v2_4::PNGInput::PngReadCallback\n";
+}
+
 namespace {
 
 class ImageIO : public ::testing::Test {
