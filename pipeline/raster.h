@@ -15,6 +15,18 @@
 #include <bit>
 #include <cstdint>
 #include <cstring>
+#if defined(__AVX512F__) && defined(__AVX512DQ__)
+#include <immintrin.h>
+#define CGP_RASTER_AVX512 1
+#endif
+
+namespace cgp::detail {
+#if CGP_RASTER_AVX512
+// The zero-masked forms with an all-ones mask are the plain instructions; GCC 12's unmasked
+// intrinsics pass _mm512_undefined_*() and trip -Werror=uninitialized when inlined (PR105593).
+inline constexpr __mmask16 kAll = 0xFFFF;
+#endif
+}  // namespace cgp::detail
 #include <mutex>
 #include <string>
 #include <type_traits>
@@ -148,7 +160,7 @@ class TileRaster {
 
  public:
   TileRaster(const RasterShared<K>& sh, const typename FP::Uniforms& fu, FrameStats& st)
-      : sh_(sh), fu_(fu), st_(st), ctx_(make_ctx(sh)) {}
+      : sh_(sh), fu_(fu), out_(st), ctx_(make_ctx(sh)) {}
 
   void run_tile(uint32_t tile) {
     const TriangleSetup<K>& su = *sh_.setup;
@@ -168,8 +180,7 @@ class TileRaster {
         ++st_.tiles_empty;
         continue;
       }
-      for (int e = 0; e < 3; ++e)
-        for (int k = 0; k < 16; ++k) off_[e][k] = t.A[e] * (k & 3) + t.B[e] * (k >> 2);
+      prepare_triangle();
       const bool region_is_tile = rx0_ == TX0 && rx1_ == TX1 && ry0_ == TY0 && ry1_ == TY1;
       const bool full_tile = region_is_tile && accepted(rx0_, ry0_, rx1_ - rx0_, ry1_ - ry0_);
       live_any_ = false;
@@ -180,6 +191,7 @@ class TileRaster {
       else if (live_any_) ++st_.tiles_partial;
       else ++st_.tiles_empty;
     }
+    out_ += st_;  // counted locally: no cache line shared with other threads' tiles
   }
 
  private:
@@ -261,121 +273,244 @@ class TileRaster {
   }
 
   // Barycentric weights of pixel (x, y): b_k = float(E_k(x, y) + bias_k) * inv2A, from the exact
-  // (unbiased) int64 edge values; the depth and the interpolation loops both compute exactly this.
-  float depth_of(float b1, float b2) const {
+  // (unbiased) int64 edge values; the depth and the interpolation both use exactly these. A 4x4
+  // block is evaluated at once in quad-lane order (lane 4*q + l is quad q = (qx, qy) = (q&1, q>>1),
+  // pixel (l&1, l>>1) inside it): one int64 evaluation per edge at the block corner, plus the
+  // per-lane offsets A*dx + B*dy precomputed per triangle (exact integers, so the values do not
+  // depend on the stepping). The lane loops are straight-line 16-wide and vectorise.
+  static constexpr int lane_dx(int i) { return ((i >> 2) & 1) * 2 + (i & 1); }
+  static constexpr int lane_dy(int i) { return ((i >> 3) & 1) * 2 + ((i >> 1) & 1); }
+
+  void prepare_triangle() {
     const Tri& t = *t_;
-    const float z = t.z0 + b1 * t.dz1 + b2 * t.dz2;
-    return std::clamp(z, sh_.setup->zlo(), sh_.setup->zhi());
+    for (int e = 0; e < 3; ++e) {
+      for (int k = 0; k < 16; ++k) off_[e][k] = t.A[e] * (k & 3) + t.B[e] * (k >> 2);
+      for (int i = 0; i < 16; ++i) offq_[e][i] = t.A[e] * lane_dx(i) + t.B[e] * lane_dy(i);
+    }
+  }
+
+  /// b[e] for e in [E0, 3) of the 16 lanes of the 4x4 block at (x, y).
+  template <int E0>
+  void barycentrics(int x, int y, float (&b)[3][16]) const {
+    const Tri& t = *t_;
+    const float s = t.inv2A;
+    for (int e = E0; e < 3; ++e) {
+      const int64_t base = t.A[e] * x + t.B[e] * y + t.C[e] + t.bias[e];
+      const int64_t* o = offq_[e];
+      float* d = b[e];
+#if CGP_RASTER_AVX512
+      const __m512i vb = _mm512_set1_epi64(base);
+      const __m256 lo = _mm512_cvtepi64_ps(_mm512_add_epi64(vb, _mm512_load_si512(o)));
+      const __m256 hi = _mm512_cvtepi64_ps(_mm512_add_epi64(vb, _mm512_load_si512(o + 8)));
+      const __m512 v = _mm512_maskz_insertf32x8(kAll, _mm512_maskz_broadcast_f32x8(kAll, lo), hi, 1);
+      _mm512_store_ps(d, _mm512_mul_ps(v, _mm512_set1_ps(s)));
+#else
+      for (int i = 0; i < 16; ++i) d[i] = static_cast<float>(base + o[i]) * s;
+#endif
+    }
+  }
+
+  /// Depth of 16 lanes: z = clamp(z0 + b1*dz1 + b2*dz2, zlo, zhi).
+  void depth_lanes(const float* b1, const float* b2, float* z) const {
+    const Tri& t = *t_;
+    const float z0 = t.z0, dz1 = t.dz1, dz2 = t.dz2, lo = sh_.setup->zlo(), hi = sh_.setup->zhi();
+    for (int i = 0; i < 16; ++i) {
+      float v = z0 + b1[i] * dz1 + b2[i] * dz2;
+      v = v < lo ? lo : v;  // exactly std::clamp(v, lo, hi), NaN included
+      v = hi < v ? hi : v;
+      z[i] = v;
+    }
   }
 
   template <class Cmp>
-  unsigned depth_block(int x, int y, unsigned mask, Cmp cmp) {
-    const Tri& t = *t_;
-    const int64_t e1 = edge_at(1, x, y) + t.bias[1], e2 = edge_at(2, x, y) + t.bias[2];
+  unsigned depth_block(int x, int y, unsigned qmask, const float* z, Cmp cmp) {
     unsigned pass = 0;
-    for (int j = 0; j < 4; ++j) {
-      if (!((mask >> (4 * j)) & 0xFu)) continue;
-      float* row = sh_.depth + static_cast<size_t>(y + j) * sh_.W + x;
-      alignas(16) float z[4];
-      for (int i = 0; i < 4; ++i) {  // b1, b2 as above, then depth_of()
-        const float b1 = static_cast<float>(e1 + t.A[1] * i + t.B[1] * j) * t.inv2A;
-        const float b2 = static_cast<float>(e2 + t.A[2] * i + t.B[2] * j) * t.inv2A;
-        z[i] = depth_of(b1, b2);
-      }
-      for (int i = 0; i < 4; ++i) {
-        const int k = 4 * j + i;
-        if (((mask >> k) & 1u) && cmp(z[i], row[i])) {
-          pass |= 1u << k;
-          if (sh_.depth_write) row[i] = z[i];
-        }
+    float* base = sh_.depth + static_cast<size_t>(y) * sh_.W + x;
+    for (int i = 0; i < 16; ++i) {
+      if (!((qmask >> i) & 1u)) continue;
+      float* d = base + static_cast<size_t>(lane_dy(i)) * sh_.W + lane_dx(i);
+      if (cmp(z[i], *d)) {
+        pass |= 1u << i;
+        if (sh_.depth_write) *d = z[i];
       }
     }
     return pass;
   }
 
-  unsigned depth_test(int x, int y, unsigned mask) {
+  unsigned depth_test(int x, int y, unsigned qmask, const float* z) {
     switch (sh_.func) {
       case CompareFunc::Never: return 0;
-      case CompareFunc::Less: return depth_block(x, y, mask, [](float z, float d) { return z < d; });
-      case CompareFunc::Equal: return depth_block(x, y, mask, [](float z, float d) { return z == d; });
-      case CompareFunc::LEqual: return depth_block(x, y, mask, [](float z, float d) { return z <= d; });
-      case CompareFunc::Greater: return depth_block(x, y, mask, [](float z, float d) { return z > d; });
-      case CompareFunc::NotEqual: return depth_block(x, y, mask, [](float z, float d) { return z != d; });
-      case CompareFunc::GEqual: return depth_block(x, y, mask, [](float z, float d) { return z >= d; });
+      case CompareFunc::Less: return depth_block(x, y, qmask, z, [](float a, float d) { return a < d; });
+      case CompareFunc::Equal: return depth_block(x, y, qmask, z, [](float a, float d) { return a == d; });
+      case CompareFunc::LEqual: return depth_block(x, y, qmask, z, [](float a, float d) { return a <= d; });
+      case CompareFunc::Greater: return depth_block(x, y, qmask, z, [](float a, float d) { return a > d; });
+      case CompareFunc::NotEqual: return depth_block(x, y, qmask, z, [](float a, float d) { return a != d; });
+      case CompareFunc::GEqual: return depth_block(x, y, qmask, z, [](float a, float d) { return a >= d; });
       case CompareFunc::Always: break;
     }
-    return depth_block(x, y, mask, [](float, float) { return true; });
+    return depth_block(x, y, qmask, z, [](float, float) { return true; });
   }
 
   static unsigned quad_bits(unsigned m, int qx, int qy) {
     return ((m >> (qy * 4 + qx)) & 3u) | (((m >> ((qy + 1) * 4 + qx)) & 3u) << 2);
   }
+  /// Row-major 4x4 mask (bit 4*y + x) -> quad-lane order (bit 4*q + l).
+  static unsigned to_quad_order(unsigned m) {
+    if (m == 0xFFFFu) return m;
+    return quad_bits(m, 0, 0) | quad_bits(m, 2, 0) << 4 | quad_bits(m, 0, 2) << 8 | quad_bits(m, 2, 2) << 12;
+  }
+
+  /// Perspective-correct varyings of 16 lanes: a0 + (b1*d1 + b2*d2) / (b0*iw0 + b1*iw1 + b2*iw2),
+  /// the reciprocal taken once per lane; written to dst[f * stride + lane].
+  void interpolate(const float (&b)[3][16], float* dst, int stride) const {
+    const Tri& t = *t_;
+#if CGP_RASTER_AVX512
+    const __m512 b0 = _mm512_load_ps(b[0]), b1 = _mm512_load_ps(b[1]), b2 = _mm512_load_ps(b[2]);
+    const __m512 q = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(b0, _mm512_set1_ps(t.iw0)),
+                                                 _mm512_mul_ps(b1, _mm512_set1_ps(t.iw1))),
+                                   _mm512_mul_ps(b2, _mm512_set1_ps(t.iw2)));
+    const __m512 r = _mm512_div_ps(_mm512_set1_ps(1.0f), q);
+    for (int f = 0; f < K; ++f) {
+      const __m512 s = _mm512_add_ps(_mm512_mul_ps(b1, _mm512_set1_ps(t.d1[f])), _mm512_mul_ps(b2, _mm512_set1_ps(t.d2[f])));
+      _mm512_store_ps(dst + f * stride, _mm512_add_ps(_mm512_set1_ps(t.a0[f]), _mm512_mul_ps(s, r)));
+    }
+#else
+    alignas(64) float r[16];
+    const float iw0 = t.iw0, iw1 = t.iw1, iw2 = t.iw2;
+    for (int i = 0; i < 16; ++i) r[i] = 1.0f / (b[0][i] * iw0 + b[1][i] * iw1 + b[2][i] * iw2);
+    for (int f = 0; f < K; ++f) {
+      const float a0 = t.a0[f], d1 = t.d1[f], d2 = t.d2[f];
+      float* o = dst + f * stride;
+      for (int i = 0; i < 16; ++i) o[i] = a0 + (b[1][i] * d1 + b[2][i] * d2) * r[i];
+    }
+#endif
+  }
 
   void block4(int x, int y, unsigned mask) {
-    unsigned live = mask;
+    const unsigned cov = to_quad_order(mask);
+    alignas(64) float b[3][16];
+    unsigned live = cov;
     if constexpr (kDepth) {
-      live = depth_test(x, y, mask);
+      barycentrics<(K > 0 ? 0 : 1)>(x, y, b);
+      alignas(64) float z[16];
+      depth_lanes(b[1], b[2], z);
+      live = depth_test(x, y, cov, z);
       if (!live) return;
+    } else if constexpr (K > 0) {
+      barycentrics<0>(x, y, b);
     }
     live_any_ = true;
+    if constexpr (Q == 4) {
+      if (nq_ == 0 && (live & 0x000Fu) && (live & 0x00F0u) && (live & 0x0F00u) && (live & 0xF000u)) {
+        // The whole block is one batch: interpolate straight into it.
+        if constexpr (K > 0) interpolate(b, soa_, N);
+        for (int q = 0; q < 4; ++q) {
+          qx_[q] = x + (q & 1) * 2;
+          qy_[q] = y + (q >> 1) * 2;
+          cov_[q] = (cov >> (4 * q)) & 0xFu;
+          live_[q] = (live >> (4 * q)) & 0xFu;
+        }
+        nq_ = 4;
+        full_block_ = live == 0xFFFFu;
+        flush();
+        return;
+      }
+    }
+    alignas(64) float blk[(K > 0 ? K : 1) * 16];
+    if constexpr (K > 0) interpolate(b, blk, 16);
     for (int q = 0; q < 4; ++q) {
-      const int ox = (q & 1) * 2, oy = (q >> 1) * 2;
-      const unsigned l = quad_bits(live, ox, oy);
+      const unsigned l = (live >> (4 * q)) & 0xFu;
       if (!l) continue;
-      qx_[nq_] = x + ox;
-      qy_[nq_] = y + oy;
-      cov_[nq_] = quad_bits(mask, ox, oy);
+      if constexpr (K > 0)
+        for (int f = 0; f < K; ++f) std::memcpy(&soa_[f * N + 4 * nq_], &blk[f * 16 + 4 * q], 4 * sizeof(float));
+      qx_[nq_] = x + (q & 1) * 2;
+      qy_[nq_] = y + (q >> 1) * 2;
+      cov_[nq_] = (cov >> (4 * q)) & 0xFu;
       live_[nq_] = l;
       if (++nq_ == Q) flush();
     }
   }
 
+  /// GL UNORM8 as to_unorm8() (clamp, floor(c * 255 + 0.5), NaN -> 0), written to vectorise.
+  static uint32_t unorm8(float c) {
+    c = c > 0.0f ? c : 0.0f;
+    c = c < 1.0f ? c : 1.0f;
+    return static_cast<uint32_t>(static_cast<int>(c * 255.0f + 0.5f));
+  }
+
+  void pack_rgba8(const float (&col)[4][N], uint32_t* packed) const {
+#if CGP_RASTER_AVX512
+    if constexpr (N % 16 == 0) {
+      const __m512 zero = _mm512_setzero_ps(), one = _mm512_set1_ps(1.0f);
+      const __m512 s255 = _mm512_set1_ps(255.0f), half = _mm512_set1_ps(0.5f);
+      for (int i = 0; i < N; i += 16) {
+        __m512i p = _mm512_setzero_si512();
+        for (int k = 0; k < 4; ++k) {
+          // max(c, 0) is c > 0 ? c : 0 (NaN -> 0); min(c, 1) is c < 1 ? c : 1; cvtt truncates.
+          const __m512 c = _mm512_maskz_min_ps(kAll, _mm512_maskz_max_ps(kAll, _mm512_load_ps(&col[k][i]), zero), one);
+          const __m512i u = _mm512_maskz_cvttps_epi32(kAll, _mm512_add_ps(_mm512_mul_ps(c, s255), half));
+          p = _mm512_or_si512(p, _mm512_maskz_slli_epi32(kAll, u, static_cast<unsigned>(8 * k)));
+        }
+        _mm512_store_si512(packed + i, p);
+      }
+      return;
+    }
+#endif
+    for (int i = 0; i < N; ++i)
+      packed[i] = unorm8(col[0][i]) | unorm8(col[1][i]) << 8 | unorm8(col[2][i]) << 16 | unorm8(col[3][i]) << 24;
+  }
+
+  /// The 16 packed lanes of the block at (qx_[0], qy_[0]) in quad-lane order, as 4 pixel rows.
+  void write_block(const uint32_t (&packed)[N]) const {
+    static_assert(N >= 16);
+    uint8_t* row = sh_.rgba8 + (static_cast<size_t>(qy_[0]) * sh_.W + static_cast<size_t>(qx_[0])) * 4;
+    const size_t pitch = static_cast<size_t>(sh_.W) * 4;
+#if CGP_RASTER_AVX512
+    const __m512i perm = _mm512_setr_epi32(0, 1, 4, 5, 2, 3, 6, 7, 8, 9, 12, 13, 10, 11, 14, 15);
+    const __m512i v = _mm512_maskz_permutexvar_epi32(kAll, perm, _mm512_load_si512(packed));
+    alignas(64) uint32_t rows[16];
+    _mm512_store_si512(rows, v);
+    for (int j = 0; j < 4; ++j) std::memcpy(row + j * pitch, &rows[4 * j], 16);
+#else
+    for (int j = 0; j < 4; ++j) {
+      const int q = (j >> 1) * 2, l = (j & 1) * 2;
+      std::memcpy(row + j * pitch, &packed[4 * q + l], 8);
+      std::memcpy(row + j * pitch + 8, &packed[4 * q + 4 + l], 8);
+    }
+#endif
+  }
+
   /// Shade the batched quads and write their live pixels.
   void flush() {
     if (nq_ == 0) return;
-    const Tri& t = *t_;
     if constexpr (Q > 1) {
       for (int q = nq_; q < Q; ++q) {  // pad with copies of quad 0 (never written)
         qx_[q] = qx_[0];
         qy_[q] = qy_[0];
         cov_[q] = live_[q] = 0;
+        if constexpr (K > 0)
+          for (int f = 0; f < K; ++f) std::memcpy(&soa_[f * N + 4 * q], &soa_[f * N], 4 * sizeof(float));
       }
-    }
-    alignas(64) float soa[(K > 0 ? K : 1) * N];
-    if constexpr (K == 0) soa[0] = 0.0f;
-    if constexpr (K > 0) {
-      // Exact edge values per lane: per quad one evaluation, then +A, +B, +A+B for its pixels.
-      alignas(64) int64_t e[3][N];
-      for (int k = 0; k < 3; ++k) {
-        const int64_t A = t.A[k], B = t.B[k], C = t.C[k] + t.bias[k];
-        for (int q = 0; q < Q; ++q) {
-          const int64_t base = A * qx_[q] + B * qy_[q] + C;
-          e[k][4 * q + 0] = base;
-          e[k][4 * q + 1] = base + A;
-          e[k][4 * q + 2] = base + B;
-          e[k][4 * q + 3] = base + A + B;
-        }
-      }
-      alignas(64) float b1[N], b2[N], r[N];
-      for (int i = 0; i < N; ++i) {  // b_k as above
-        const float b0 = static_cast<float>(e[0][i]) * t.inv2A;
-        b1[i] = static_cast<float>(e[1][i]) * t.inv2A;
-        b2[i] = static_cast<float>(e[2][i]) * t.inv2A;
-        r[i] = 1.0f / (b0 * t.iw0 + b1[i] * t.iw1 + b2[i] * t.iw2);
-      }
-      for (int f = 0; f < K; ++f)
-        for (int i = 0; i < N; ++i) soa[f * N + i] = t.a0[f] + (b1[i] * t.d1[f] + b2[i] * t.d2[f]) * r[i];
     }
     typename FP::template Input<L> in;
-    Layout::template fill_input<L>(in, soa);
+    Layout::template fill_input<L>(in, soa_);
     if constexpr (kDump) ctx_.begin_batch();
     const cg::float4_t<L> c = FP::template main<L, Ctx>(in, fu_, ctx_);
     alignas(64) float col[4][N];
     for (int k = 0; k < 4; ++k) cg::store_lanes(c[k], col[k]);
     alignas(64) uint32_t packed[N];  // RGBA8, little-endian byte order r, g, b, a
-    for (int i = 0; i < N; ++i)
-      packed[i] = static_cast<uint32_t>(to_unorm8(col[0][i])) | static_cast<uint32_t>(to_unorm8(col[1][i])) << 8 |
-                  static_cast<uint32_t>(to_unorm8(col[2][i])) << 16 | static_cast<uint32_t>(to_unorm8(col[3][i])) << 24;
+    pack_rgba8(col, packed);
+    if (Q == 4 && full_block_) {  // one whole 4x4 block, every pixel live: four 16-byte row writes
+      full_block_ = false;
+      if (!sh_.rgba32f && !kDump) {
+        st_.quads += 4;
+        st_.fragments_shaded += 16;
+        st_.fragments_passed_depth += 16;
+        if constexpr (Q == 4) write_block(packed);
+        nq_ = 0;
+        return;
+      }
+    }
 
     for (int q = 0; q < nq_; ++q) {
       const int nc = std::popcount(cov_[q]);
@@ -400,7 +535,7 @@ class TileRaster {
         }
         if constexpr (kDump) {
           for (const auto& v : sh_.dump->vars)
-            for (int k = 0; k < v.comps; ++k) v.buf->data[p * v.comps + k] = soa[(v.offset + k) * N + i];
+            for (int k = 0; k < v.comps; ++k) v.buf->data[p * v.comps + k] = soa_[(v.offset + k) * N + i];
           ctx_.write(i, p);
         }
       }
@@ -410,13 +545,17 @@ class TileRaster {
 
   const RasterShared<K>& sh_;
   const typename FP::Uniforms& fu_;
-  FrameStats& st_;
+  FrameStats& out_;
+  FrameStats st_;
   Ctx ctx_;
   const Tri* t_ = nullptr;
   int rx0_ = 0, rx1_ = -1, ry0_ = 0, ry1_ = -1;
   bool live_any_ = false;
-  int64_t off_[3][16];
+  int64_t off_[3][16];   // row-major offsets (coverage masks)
+  int64_t offq_[3][16];  // quad-lane-order offsets (barycentrics)
   int nq_ = 0;
+  bool full_block_ = false;  // the batch is exactly one 4x4 block with every pixel live
+  alignas(64) float soa_[(K > 0 ? K : 1) * N] = {};  // the batch's varyings, soa_[f * N + lane]
   int qx_[Q], qy_[Q];
   unsigned cov_[Q], live_[Q];
 };

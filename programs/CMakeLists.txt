@@ -6,6 +6,7 @@ add_library(cgpipe_programs STATIC
   scene_json.cpp    # JSON scene files <-> Scene
   output.cpp        # PNG/EXR framebuffer and dump writing, index page
   cmd_textures.cpp  # `cgpipe normalmap | cubemap | sample`
+  profile.cpp       # `cgpipe profile`: cube map vs math normalize, error against run time
 )
 add_library(cgpipe::programs ALIAS cgpipe_programs)
 target_include_directories(cgpipe_programs PUBLIC

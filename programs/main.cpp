@@ -30,13 +30,8 @@
 #include "programs/scene_json.h"
 #include "textures/texture.h"
 
-#if __has_include("programs/cmd_textures.h")
 #include "programs/cmd_textures.h"
-#else
-namespace cgprog {
-void add_texture_commands(CLI::App& app);
-}
-#endif
+#include "programs/profile.h"
 
 namespace fs = std::filesystem;
 using cgprog::Scene;
@@ -561,6 +556,7 @@ int real_main(int argc, char** argv) {
   scenes->add_flag("--json", scenes_json, "As a JSON array");
 
   cgprog::add_texture_commands(app);
+  cgprog::add_profile_command(app);
 
   if (argc > 1 && argv[1][0] != '-') {
     std::vector<std::string> commands;

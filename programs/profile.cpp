@@ -832,12 +832,12 @@ void add_profile_command(CLI::App& app) {
     o.methods = parse_methods(*methods);
     o.progress = isatty(2);
     for (const auto& s : o.scenes) builtin_scene(s);  // unknown names: an error listing the valid ones
-    std::signal(SIGINT, on_profile_sigint);
+    auto previous = std::signal(SIGINT, on_profile_sigint);
     const int rows = run_profile(o);
-    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGINT, previous);
     std::printf("profile: %d rows written to %s/index.html (and profile.json, profile.csv)\n", rows,
                 o.out_dir.c_str());
-    if (g_interrupted) throw CLI::RuntimeError(130);
+    if (g_interrupted) throw CLI::RuntimeError("profile: interrupted; the rows finished so far were written", 130);
   });
 }
 

@@ -110,7 +110,8 @@ ImageData read_image(const std::string& path, const ReadLimits& limits) {
   if (spec.width < 1 || spec.height < 1 || spec.nchannels < 1 || spec.nchannels > 1024)
     read_error(path, "bad header: " + std::to_string(spec.width) + "x" + std::to_string(spec.height) + ", " +
                          std::to_string(spec.nchannels) + " channels");
-  if (pixels > limits.max_pixels || spec.depth > 1)
+  if (spec.depth > 1) read_error(path, "volume images (depth " + std::to_string(spec.depth) + ") are not supported");
+  if (pixels > limits.max_pixels)
     read_error(path, std::to_string(spec.width) + "x" + std::to_string(spec.height) + " pixels exceeds the limit of " +
                          std::to_string(limits.max_pixels) + " pixels");
   ImageData img;

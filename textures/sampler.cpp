@@ -12,6 +12,7 @@
 #include <type_traits>
 
 #include "pipeline/counters.h"
+#include "textures/normalizers.h"
 #include "textures/normcube.h"
 #include "textures/texel_codec.h"
 #include "textures/texture.h"
@@ -602,10 +603,33 @@ void sampleCube(const SamplerCube& sampler, const float* x, const float* y, cons
       uint64_t texels = 0;
       dispatch<RunCube>(sampler.texture->format(), sampler.state.precision, sampler.state.srgb, *sampler.texture,
                         sampler.state, x, y, z, n, out, lod, texels);
+      if (sampler.renormalize) {
+        // expand (n = 2 (c − 0.5)), normalize as Math does (zero stays zero), range-compress.
+        for (int i = 0; i < n; ++i) {
+          const float ex = 2.0f * (out[i] - 0.5f), ey = 2.0f * (out[n + i] - 0.5f), ez = 2.0f * (out[2 * n + i] - 0.5f);
+          const float d = ex * ex + ey * ey + ez * ez;
+          const float inv = d != 0.0f ? 1.0f / std::sqrt(d) : 0.0f;
+          out[i] = 0.5f * (ex * inv) + 0.5f;
+          out[n + i] = 0.5f * (ey * inv) + 0.5f;
+          out[2 * n + i] = 0.5f * (ez * inv) + 0.5f;
+        }
+      }
       count(sampler.unit, n, texels);
       return;
     }
     case NormalizeMethod::Math:
+      if (sampler.math != 0 && sampler.math <= static_cast<uint8_t>(MathNormalize::None)) {
+        // The profiler's other math normalizations (textures/normalizers.h), range-compressed.
+        const auto m = static_cast<MathNormalize>(sampler.math);
+        for (int i = 0; i < n; ++i) {
+          const auto v = normalize_one(m, x[i], y[i], z[i]);
+          out[i] = 0.5f * v[0] + 0.5f;
+          out[n + i] = 0.5f * v[1] + 0.5f;
+          out[2 * n + i] = 0.5f * v[2] + 0.5f;
+          out[3 * n + i] = 1.0f;
+        }
+        break;
+      }
       for (int i = 0; i < n; ++i) {
         const float d = x[i] * x[i] + y[i] * y[i] + z[i] * z[i];
         float nx = 0.0f, ny = 0.0f, nz = 0.0f;

@@ -177,7 +177,10 @@ void Texture2D::set_levels(std::vector<Level> levels) {
 }
 
 std::array<float, 4> Texture2D::texel(int level, int x, int y) const {
-  const Level& l = levels_.at(level);
+  if (level < 0 || level >= levels())
+    throw Error("texture: level " + std::to_string(level) + " of a texture with " + std::to_string(levels()) +
+                " levels");
+  const Level& l = levels_[level];
   if (x < 0 || x >= l.width || y < 0 || y >= l.height)
     throw Error("texture: texel (" + std::to_string(x) + ", " + std::to_string(y) + ") outside level " +
                 std::to_string(level));

@@ -15,3 +15,12 @@ target_link_libraries(test_programs_render PRIVATE cgpipe_programs)
 target_compile_definitions(test_programs_render PRIVATE CGPIPE_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
 
 # ---- CLI tests (tests/programs/cli_*): the CLI engineer gives the lead the lines to add here ----
+#   cgpipe_cli_tests      the real cgpipe binary: flags, scene files, bad inputs, outputs, Ctrl-C
+cgpipe_add_test(cgpipe_cli_tests cli_test.cpp cli_scene_json_test.cpp)
+target_link_libraries(cgpipe_cli_tests PRIVATE cgpipe_programs)
+target_compile_definitions(cgpipe_cli_tests PRIVATE CGPIPE_BIN="$<TARGET_FILE:cgpipe>")
+add_dependencies(cgpipe_cli_tests cgpipe)
+
+#   test_programs_profile `cgpipe profile`: error figures, report files, HTML checked in headless Chromium
+cgpipe_add_test(test_programs_profile profile_test.cpp)
+target_link_libraries(test_programs_profile PRIVATE cgpipe_programs)

@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "pipeline/counters.h"
+#include "textures/normalizers.h"
 #include "textures/normcube.h"
 #include "textures/sampler.h"
 
@@ -177,6 +178,18 @@ TEST(CubeSampling, TexCubeExampleSection61) {
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(h[k], r[k], tex::kHardwareBilinearBound + 1e-6);
 }
 
+TEST(CubeSampling, Scene21CentrePixelSection64) {
+  // Spec §6.4: L̂ = (−0.7208, −0.6225, 0.3048) through the cube map gives (−0.7177, −0.6211, 0.3020)
+  // after expand(), from face −X.
+  const auto c = tex::make_normalization_cube(32);
+  tex::SamplerCube s{.texture = &c};
+  EXPECT_EQ(tex::cube_face_coord(-0.7208f, -0.6225f, 0.3048f).face, 1);
+  const auto r = cube1(s, -0.7208f, -0.6225f, 0.3048f);
+  EXPECT_NEAR(2.0f * r[0] - 1.0f, -0.7177f, 2e-4);
+  EXPECT_NEAR(2.0f * r[1] - 1.0f, -0.6211f, 2e-4);
+  EXPECT_NEAR(2.0f * r[2] - 1.0f, 0.3020f, 2e-4);
+}
+
 TEST(CubeSampling, SeamlessIsContinuousAcrossAnEdgeAndClampIsNot) {
   const auto c = tex::make_normalization_cube(32);
   tex::SamplerCube s{.texture = &c};
@@ -243,6 +256,35 @@ TEST(NormalizeMethods, MathReferenceNone) {
     EXPECT_EQ(z0[1], 0.5f);
     EXPECT_EQ(z0[2], 0.5f);
   }
+}
+
+TEST(NormalizeMethods, ProfilerMathVariantsAndRenormalize) {
+  tex::SamplerCube s;
+  s.method = tex::NormalizeMethod::Math;
+  for (auto m : {tex::MathNormalize::Reference, tex::MathNormalize::RsqrtNewton, tex::MathNormalize::Half,
+                 tex::MathNormalize::Fixed, tex::MathNormalize::None}) {
+    s.math = static_cast<uint8_t>(m);
+    const auto r = cube1(s, 3.0f, 1.5f, 0.9f);
+    const auto v = tex::normalize_one(m, 3.0f, 1.5f, 0.9f);
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(r[k], 0.5f * v[k] + 0.5f) << tex::to_string(m);
+  }
+  // math = 0 (Float) is the sampler's own Math path: the same bits as normalize_one(Float).
+  s.math = 0;
+  const auto r0 = cube1(s, 3.0f, 1.5f, 0.9f);
+  const auto v0 = tex::normalize_one(tex::MathNormalize::Float, 3.0f, 1.5f, 0.9f);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(r0[k], 0.5f * v0[k] + 0.5f);
+  // renormalize: the expanded cube value has unit length and stays near the plain lookup.
+  const auto c = tex::make_normalization_cube(32);
+  tex::SamplerCube plain{.texture = &c}, renorm{.texture = &c, .renormalize = true};
+  const auto p = cube1(plain, 3.0f, 1.5f, 0.9f), q = cube1(renorm, 3.0f, 1.5f, 0.9f);
+  double len2 = 0;
+  for (int k = 0; k < 3; ++k) {
+    const double e = 2.0 * (q[k] - 0.5);
+    len2 += e * e;
+    EXPECT_NEAR(q[k], p[k], 0.005);
+  }
+  EXPECT_NEAR(len2, 1.0, 1e-5);
+  EXPECT_EQ(q[3], 1.0f);
 }
 
 TEST(CubeSampling, CountersAndBatchesAgree) {

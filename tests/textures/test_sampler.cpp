@@ -356,6 +356,9 @@ TEST(Texture, ValidationThrowsOneLineErrors) {
     EXPECT_NE(std::string(e.what()).find("12"), std::string::npos);
   }
   tex::Texture2D t(Format::R8, 4, 4, std::vector<uint8_t>(16));
+  EXPECT_THROW((void)t.texel(1, 0, 0), tex::Error);
+  EXPECT_THROW((void)t.texel(0, 4, 0), tex::Error);
+  EXPECT_THROW((void)t.texel(0, 0, -1), tex::Error);
   std::vector<tex::Level> bad{t.level(0), tex::Level{3, 2, std::vector<uint8_t>(6)}};
   EXPECT_THROW(t.set_levels(bad), tex::Error);
   std::array<tex::Texture2D, 6> faces;
