@@ -15,9 +15,12 @@
 #include <bit>
 #include <cstdint>
 #include <cstring>
-#if defined(__AVX512F__) && defined(__AVX512DQ__)
+#if defined(__AVX512F__) && defined(__AVX512DQ__) && defined(__AVX512VL__)
 #include <immintrin.h>
 #define CGP_RASTER_AVX512 1
+#endif
+#if defined(__SSE2__)
+#include <emmintrin.h>
 #endif
 
 namespace cgp::detail {
@@ -239,17 +242,22 @@ class TileRaster {
       return;
     }
     ++st_.blocks16_partial;
-    for (int y = by; y < by + 16; y += 4) {
+    unsigned rej = 0, acc = 0xFFFFu;  // per 4x4 block k = 4*j + i: rejected(), accepted()
+    if (!full_tile) classify4(bx, by, rej, acc);
+    for (int j = 0; j < 4; ++j) {
+      const int y = by + 4 * j;
       if (y + 3 < ry0_ || y > ry1_) continue;
-      for (int x = bx; x < bx + 16; x += 4) {
+      for (int i = 0; i < 4; ++i) {
+        const int x = bx + 4 * i;
         if (x + 3 < rx0_ || x > rx1_) continue;
+        const int k = 4 * j + i;
         unsigned mask = region_mask(x, y);
         if (!full_tile) {
-          if (rejected(x, y, 3, 3)) {
+          if ((rej >> k) & 1u) {
             ++st_.blocks4_empty;
             continue;
           }
-          if (!accepted(x, y, 3, 3)) mask &= pixel_mask(x, y);
+          if (!((acc >> k) & 1u)) mask &= pixel_mask(x, y);
         }
         if (mask == 0) {
           ++st_.blocks4_empty;
@@ -262,7 +270,47 @@ class TileRaster {
     }
   }
 
+  /// rejected(x, y, 3, 3) and accepted(x, y, 3, 3) of the 16 4x4 blocks of the 16x16 block at
+  /// (bx, by), as bit masks (bit 4*j + i for the block at (bx + 4i, by + 4j)).
+  void classify4(int bx, int by, unsigned& rej, unsigned& acc) const {
+#if CGP_RASTER_AVX512
+    __mmask16 r = 0, a = 0xFFFF;
+    for (int e = 0; e < 3; ++e) {
+      const __m512i base = _mm512_set1_epi64(edge_at(e, bx, by));
+      const __m512i lo = _mm512_add_epi64(base, _mm512_load_si512(off16_[e]));
+      const __m512i hi = _mm512_add_epi64(base, _mm512_load_si512(off16_[e] + 8));
+      const __m512i zr = _mm512_set1_epi64(rej_[e]), za = _mm512_set1_epi64(acc_[e]);
+      const __m512i zero = _mm512_setzero_si512();
+      r |= static_cast<__mmask16>(_mm512_cmplt_epi64_mask(_mm512_add_epi64(lo, zr), zero) |
+                                  _mm512_cmplt_epi64_mask(_mm512_add_epi64(hi, zr), zero) << 8);
+      a &= static_cast<__mmask16>(_mm512_cmpge_epi64_mask(_mm512_add_epi64(lo, za), zero) |
+                                  _mm512_cmpge_epi64_mask(_mm512_add_epi64(hi, za), zero) << 8);
+    }
+    rej = r;
+    acc = a;
+#else
+    rej = 0;
+    acc = 0;
+    for (int k = 0; k < 16; ++k) {
+      const int x = bx + 4 * (k & 3), y = by + 4 * (k >> 2);
+      rej |= static_cast<unsigned>(rejected(x, y, 3, 3)) << k;
+      acc |= static_cast<unsigned>(accepted(x, y, 3, 3)) << k;
+    }
+#endif
+  }
+
   unsigned pixel_mask(int x, int y) const {
+#if CGP_RASTER_AVX512
+    __mmask16 m = 0xFFFF;
+    const __m512i zero = _mm512_setzero_si512();
+    for (int e = 0; e < 3; ++e) {
+      const __m512i base = _mm512_set1_epi64(edge_at(e, x, y));
+      m &= static_cast<__mmask16>(
+          _mm512_cmpge_epi64_mask(_mm512_add_epi64(base, _mm512_load_si512(off_[e])), zero) |
+          _mm512_cmpge_epi64_mask(_mm512_add_epi64(base, _mm512_load_si512(off_[e] + 8)), zero) << 8);
+    }
+    return m;
+#else
     const int64_t e0 = edge_at(0, x, y), e1 = edge_at(1, x, y), e2 = edge_at(2, x, y);
     unsigned m = 0;
     for (int k = 0; k < 16; ++k) {
@@ -270,6 +318,7 @@ class TileRaster {
       m |= static_cast<unsigned>(in) << k;
     }
     return m;
+#endif
   }
 
   // Barycentric weights of pixel (x, y): b_k = float(E_k(x, y) + bias_k) * inv2A, from the exact
@@ -286,6 +335,9 @@ class TileRaster {
     for (int e = 0; e < 3; ++e) {
       for (int k = 0; k < 16; ++k) off_[e][k] = t.A[e] * (k & 3) + t.B[e] * (k >> 2);
       for (int i = 0; i < 16; ++i) offq_[e][i] = t.A[e] * lane_dx(i) + t.B[e] * lane_dy(i);
+      for (int k = 0; k < 16; ++k) off16_[e][k] = t.A[e] * (4 * (k & 3)) + t.B[e] * (4 * (k >> 2));
+      rej_[e] = std::max<int64_t>(t.A[e], 0) * 3 + std::max<int64_t>(t.B[e], 0) * 3;
+      acc_[e] = std::min<int64_t>(t.A[e], 0) * 3 + std::min<int64_t>(t.B[e], 0) * 3;
     }
   }
 
@@ -322,6 +374,7 @@ class TileRaster {
     }
   }
 
+#if !CGP_RASTER_AVX512
   template <class Cmp>
   unsigned depth_block(int x, int y, unsigned qmask, const float* z, Cmp cmp) {
     unsigned pass = 0;
@@ -336,8 +389,50 @@ class TileRaster {
     }
     return pass;
   }
+#endif
 
-  unsigned depth_test(int x, int y, unsigned qmask, const float* z) {
+#if CGP_RASTER_AVX512
+  /// The depth test of one 4x4 block, 16 lanes at once: z (quad-lane order) permuted to pixel
+  /// rows, each row of 4 compared and written under the coverage mask (masked loads: pixels
+  /// outside the mask, possibly outside the framebuffer, are never touched).
+  template <int kPred>
+  unsigned depth_block_simd(int x, int y, unsigned mask, const float* zq) {
+    alignas(64) float zr[16];
+    const __m512i perm = _mm512_setr_epi32(0, 1, 4, 5, 2, 3, 6, 7, 8, 9, 12, 13, 10, 11, 14, 15);
+    _mm512_store_ps(zr, _mm512_maskz_permutexvar_ps(kAll, perm, _mm512_load_ps(zq)));
+    float* row = sh_.depth + static_cast<size_t>(y) * sh_.W + x;
+    unsigned pass = 0;
+    for (int j = 0; j < 4; ++j, row += sh_.W) {
+      const auto m = static_cast<__mmask8>((mask >> (4 * j)) & 0xFu);
+      if (!m) continue;
+      const __m128 zv = _mm_load_ps(zr + 4 * j);
+      const __mmask8 p = _mm_mask_cmp_ps_mask(m, zv, _mm_maskz_loadu_ps(m, row), kPred);
+      if (sh_.depth_write) _mm_mask_storeu_ps(row, p, zv);
+      pass |= static_cast<unsigned>(p) << (4 * j);
+    }
+    return to_quad_order(pass);
+  }
+#endif
+
+  /// Depth test of the block's covered pixels (mask row-major, qmask the same in quad-lane order,
+  /// z in quad-lane order): the passing pixels in quad-lane order.
+  unsigned depth_test(int x, int y, unsigned mask, unsigned qmask, const float* z) {
+#if CGP_RASTER_AVX512
+    // Ordered predicates are false on NaN like C++ <, <=, ==, >, >=; != is true on NaN: unordered.
+    (void)qmask;
+    switch (sh_.func) {
+      case CompareFunc::Never: return 0;
+      case CompareFunc::Less: return depth_block_simd<_CMP_LT_OQ>(x, y, mask, z);
+      case CompareFunc::Equal: return depth_block_simd<_CMP_EQ_OQ>(x, y, mask, z);
+      case CompareFunc::LEqual: return depth_block_simd<_CMP_LE_OQ>(x, y, mask, z);
+      case CompareFunc::Greater: return depth_block_simd<_CMP_GT_OQ>(x, y, mask, z);
+      case CompareFunc::NotEqual: return depth_block_simd<_CMP_NEQ_UQ>(x, y, mask, z);
+      case CompareFunc::GEqual: return depth_block_simd<_CMP_GE_OQ>(x, y, mask, z);
+      case CompareFunc::Always: break;
+    }
+    return depth_block_simd<_CMP_TRUE_UQ>(x, y, mask, z);
+#else
+    (void)mask;
     switch (sh_.func) {
       case CompareFunc::Never: return 0;
       case CompareFunc::Less: return depth_block(x, y, qmask, z, [](float a, float d) { return a < d; });
@@ -349,6 +444,7 @@ class TileRaster {
       case CompareFunc::Always: break;
     }
     return depth_block(x, y, qmask, z, [](float, float) { return true; });
+#endif
   }
 
   static unsigned quad_bits(unsigned m, int qx, int qy) {
@@ -394,7 +490,7 @@ class TileRaster {
       barycentrics<(K > 0 ? 0 : 1)>(x, y, b);
       alignas(64) float z[16];
       depth_lanes(b[1], b[2], z);
-      live = depth_test(x, y, cov, z);
+      live = depth_test(x, y, mask, cov, z);
       if (!live) return;
     } else if constexpr (K > 0) {
       barycentrics<0>(x, y, b);
@@ -452,6 +548,22 @@ class TileRaster {
           p = _mm512_or_si512(p, _mm512_maskz_slli_epi32(kAll, u, static_cast<unsigned>(8 * k)));
         }
         _mm512_store_si512(packed + i, p);
+      }
+      return;
+    }
+#endif
+#if defined(__SSE2__)
+    if constexpr (N % 4 == 0) {
+      const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f);
+      const __m128 s255 = _mm_set1_ps(255.0f), half = _mm_set1_ps(0.5f);
+      for (int i = 0; i < N; i += 4) {
+        __m128i p = _mm_setzero_si128();
+        for (int k = 0; k < 4; ++k) {
+          const __m128 c = _mm_min_ps(_mm_max_ps(_mm_load_ps(&col[k][i]), zero), one);
+          const __m128i u = _mm_cvttps_epi32(_mm_add_ps(_mm_mul_ps(c, s255), half));
+          p = _mm_or_si128(p, _mm_sll_epi32(u, _mm_cvtsi32_si128(8 * k)));
+        }
+        _mm_store_si128(reinterpret_cast<__m128i*>(packed + i), p);
       }
       return;
     }
@@ -551,8 +663,10 @@ class TileRaster {
   const Tri* t_ = nullptr;
   int rx0_ = 0, rx1_ = -1, ry0_ = 0, ry1_ = -1;
   bool live_any_ = false;
-  int64_t off_[3][16];   // row-major offsets (coverage masks)
-  int64_t offq_[3][16];  // quad-lane-order offsets (barycentrics)
+  alignas(64) int64_t off_[3][16];    // row-major pixel offsets (coverage masks)
+  alignas(64) int64_t offq_[3][16];   // quad-lane-order pixel offsets (barycentrics)
+  alignas(64) int64_t off16_[3][16];  // 4x4-block corner offsets inside a 16x16 block
+  int64_t rej_[3], acc_[3];           // rejected() / accepted() corner terms of a 4x4 block
   int nq_ = 0;
   bool full_block_ = false;  // the batch is exactly one 4x4 block with every pixel live
   alignas(64) float soa_[(K > 0 ? K : 1) * N] = {};  // the batch's varyings, soa_[f * N + lane]

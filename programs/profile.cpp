@@ -469,6 +469,7 @@ int run_profile(const ProfileOptions& opt) {
     RenderOptions ro;
     ro.threads = all_threads;
     ro.dumps = sites;
+    ro.stats = true;
     const RenderResult ref = render(ref_scene, ro);
     const int W = ref.framebuffer.width(), H = ref.framebuffer.height();
     std::vector<SiteVectors> vecs(sites.size());
@@ -579,12 +580,15 @@ int run_profile(const ProfileOptions& opt) {
         }
       }
 
-      // Whole frames: the image against the reference, and frame time per fragment.
+      // Whole frames: the image against the reference, and frame time per fragment. Each renderer
+      // prepares its textures and geometry once; the timed renders are the draws alone.
       Scene s = base;
       s.normalize_cube = m.cube;
       RenderOptions fo;
       fo.threads = all_threads;
-      RenderResult rr = render(s, fo);
+      fo.stats = true;
+      Renderer renderer(s, fo);
+      const RenderResult rr = renderer.render();
       mr.fragments = rr.stats.fragments_shaded;
       {
         const uint8_t* a = rr.framebuffer.rgba8();
@@ -622,8 +626,10 @@ int run_profile(const ProfileOptions& opt) {
           std::vector<double> ns;
           RenderOptions to;
           to.threads = threads;
+          to.stats = true;
+          Renderer timed(s, to);
           for (int r = 0; r < opt.repeats && !g_interrupted; ++r) {
-            const RenderResult t = render(s, to);
+            const RenderResult t = timed.render();
             ns.push_back(frame_ms(t.stats) * 1e6 / std::max<uint64_t>(1, t.stats.fragments_shaded));
           }
           (threads == 1 ? mr.frame_ns_1 : mr.frame_ns_all) = timing_of(ns);

@@ -126,22 +126,43 @@ HeightField brick_height_field(int size) {
   constexpr double kMortarHalf = 1.5;        // groove 3 texels wide
   constexpr double kBevel = 2.5;             // bevelled edge
   constexpr double kDepth = 2.5;             // groove depth, texel units at 128
+  // Phase of the vertical joints: the course holding rows 58–74 (odd) has joints at x = 10 + k·128/3
+  // (10, 52.7, 95.3), the even courses half a brick further. So no joint comes within 10 texels of
+  // the spec's probe points uv (0.5, 0.5) and (0, 0.5) (spec §6.3: flat texels at levels 0 and 1).
+  constexpr double kPhase = 10.0;
+  // Around the probe points (x = 64 and x = 0 ≡ 128, row 64) neither tilt nor pits: those texels
+  // must encode exactly the flat normal (128, 128, 255) at levels 0 and 1.
+  constexpr double kProbeY = 64.0, kProbeX[2] = {64.0, 0.0}, kQuiet = 6.0;
   const double scale = size / kPeriod;
+  struct Cell {
+    int course, brick;
+    double in_course, in_brick;
+  };
+  auto locate = [&](double px, double py) {
+    Cell c{};
+    const double yr = std::fmod(py - kGrooveY0 + kPeriod, kPeriod);  // groove lines at yr = 16 k
+    c.course = static_cast<int>(std::floor(yr / kCourse));
+    c.in_course = yr - c.course * kCourse;
+    const double offset = kPhase + ((c.course % 2) ? 0.0 : kBrick / 2.0);
+    const double xr = std::fmod(px - offset + 2.0 * kPeriod, kPeriod);
+    c.brick = std::min(2, static_cast<int>(std::floor(xr / kBrick)));
+    c.in_brick = xr - c.brick * kBrick;
+    return c;
+  };
+  const Cell probe0 = locate(kProbeX[0], kProbeY), probe1 = locate(kProbeX[1], kProbeY);
+  auto circular = [&](double a, double b) {
+    const double d = std::fabs(std::fmod(a - b + 2.0 * kPeriod, kPeriod));
+    return std::min(d, kPeriod - d);
+  };
   HeightField hf;
   hf.width = hf.height = size;
   hf.h.resize(static_cast<size_t>(size) * size);
   for (int y = 0; y < size; ++y)
     for (int x = 0; x < size; ++x) {
       const double px = (x + 0.5) / scale, py = (y + 0.5) / scale;
-      const double yr = std::fmod(py - kGrooveY0 + kPeriod, kPeriod);  // groove lines at yr = 16 k
-      const int course = static_cast<int>(std::floor(yr / kCourse));
-      const double in_course = yr - course * kCourse;
-      const double dy = std::min(in_course, kCourse - in_course);
-      const double offset = (course % 2) ? kBrick / 2.0 : 0.0;
-      const double xr = std::fmod(px - offset + kPeriod, kPeriod);
-      const int brick = std::min(2, static_cast<int>(std::floor(xr / kBrick)));
-      const double in_brick = xr - brick * kBrick;
-      const double dx = std::min(in_brick, kBrick - in_brick);
+      const Cell c = locate(px, py);
+      const double dy = std::min(c.in_course, kCourse - c.in_course);
+      const double dx = std::min(c.in_brick, kBrick - c.in_brick);
       const double d = std::min(dx, dy);  // distance to the nearest mortar line
       double height;
       if (d <= kMortarHalf) {
@@ -154,13 +175,16 @@ HeightField brick_height_field(int size) {
       }
       // Mild per-brick tilt (about half the bricks) and sparse pits on the brick faces, from a
       // fixed hash: the rest of the face stays flat, as in the Toolkit's map.
-      const auto id = static_cast<uint32_t>(course * 3 + brick);
+      const auto id = static_cast<uint32_t>(c.course * 3 + c.brick);
       const double face = d <= kMortarHalf ? 0.0 : std::min(1.0, (d - kMortarHalf) / kBevel);
-      const bool tilted = hash_unit(id, 0, 5) > 0.0;
+      const bool probe_brick = c.course == probe0.course && (c.brick == probe0.brick || c.brick == probe1.brick);
+      const bool quiet = std::fabs(py - kProbeY) <= kQuiet &&
+                         (circular(px, kProbeX[0]) <= kQuiet || circular(px, kProbeX[1]) <= kQuiet);
+      const bool tilted = !probe_brick && hash_unit(id, 0, 5) > 0.0;
       const double tilt_x = tilted ? 0.012 * hash_unit(id, 1, 7) : 0.0;
       const double tilt_y = tilted ? 0.025 * hash_unit(id, 2, 7) : 0.0;
-      const double cx = in_brick - kBrick / 2.0, cy = in_course - kCourse / 2.0;
-      const double pit = hash_unit(static_cast<uint32_t>(x), static_cast<uint32_t>(y), 3) > 0.8
+      const double cx = c.in_brick - kBrick / 2.0, cy = c.in_course - kCourse / 2.0;
+      const double pit = !quiet && hash_unit(static_cast<uint32_t>(x), static_cast<uint32_t>(y), 3) > 0.8
                              ? -0.3 * (1.0 + hash_unit(static_cast<uint32_t>(x), static_cast<uint32_t>(y), 4))
                              : 0.0;
       height += face * (tilt_x * cx + tilt_y * cy + pit);

@@ -11,9 +11,14 @@
 #include <cstring>
 #include <type_traits>
 
+#if defined(__AVX2__) || defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
 #include "pipeline/counters.h"
 #include "textures/normalizers.h"
 #include "textures/normcube.h"
+#include "textures/sampler_reference.h"
 #include "textures/texel_codec.h"
 #include "textures/texture.h"
 
@@ -568,11 +573,383 @@ void fill_constant(float* out, int n, float r, float g, float b, float a) {
   std::fill(out + 3 * n, out + 4 * n, a);
 }
 
+// ---- fast path --------------------------------------------------------------------------------
+//
+// RGB8 / RGBA8 (no sRGB), REPEAT on power-of-two sizes or CLAMP_TO_EDGE, non-seamless cubes: 16
+// lanes at a time in loops the compiler vectorises (texels from Texture2D::packed(), one uint32
+// per texel, so a texel fetch is one gather). Every lane performs the float operations of the
+// scalar path above, in the same order (-ffp-contract=off), so the bits are the same:
+//   - floor / multiply / subtract of the coordinates as linear_axis and nearest_axis;
+//   - wrapping done on the integer-valued float floor(u): REPEAT (size 2^k) as
+//     fl − size · floor(fl · 2^−k), exact and equal to the int64 (k & (size − 1)), also when the
+//     to_index clamp at ±4e18 applies (both give 0 there); CLAMP_TO_EDGE as clamp(fl, 0, size − 1);
+//   - byte / 255.0f is the kUnorm8 table's value (the table is that division);
+//   - the level choice is choose_levels itself, per lane.
+constexpr int kW = 16;
+
+struct FastTable {
+  int32_t off[6 * kMaxLevels] = {}, w[6 * kMaxLevels] = {}, h[6 * kMaxLevels] = {};
+  float fw[6 * kMaxLevels] = {}, fh[6 * kMaxLevels] = {}, iw[6 * kMaxLevels] = {}, ih[6 * kMaxLevels] = {};
+  void set(int slot, int64_t offset, int width, int height) {
+    off[slot] = static_cast<int32_t>(offset);
+    w[slot] = width;
+    h[slot] = height;
+    fw[slot] = static_cast<float>(width);
+    fh[slot] = static_cast<float>(height);
+    iw[slot] = 1.0f / fw[slot];  // exact: used only for power-of-two sizes
+    ih[slot] = 1.0f / fh[slot];
+  }
+};
+
+CGT_INLINE float fsanitize(float c) {
+  c = c == c ? c : 0.0f;
+  return c < -1e30f ? -1e30f : (1e30f < c ? 1e30f : c);  // std::clamp's comparisons
+}
+
+/// One wrapped index from an integer-valued float.
+template <Wrap W>
+CGT_INLINE int32_t fwrap(float fl, float fsz, float inv) {
+  if constexpr (W == Wrap::Repeat) {
+    return static_cast<int32_t>(fl - fsz * std::floor(fl * inv));
+  } else {
+    const float c = fl < 0.0f ? 0.0f : fl;
+    const float m = fsz - 1.0f;
+    return static_cast<int32_t>(c > m ? m : c);
+  }
+}
+/// The index after i0 = fwrap(fl): i0 + 1 wrapped.
+template <Wrap W>
+CGT_INLINE int32_t fwrap_next(float fl, int32_t i0, int32_t size, float fsz) {
+  if constexpr (W == Wrap::Repeat) {
+    (void)fl, (void)fsz;
+    return (i0 + 1) & (size - 1);
+  } else {
+    (void)i0, (void)size;
+    const float f1 = fl + 1.0f;
+    const float c = f1 < 0.0f ? 0.0f : f1;
+    const float m = fsz - 1.0f;
+    return static_cast<int32_t>(c > m ? m : c);
+  }
+}
+
+CGT_INLINE uint32_t byte_of(uint32_t p, int c) { return (p >> (8 * c)) & 255u; }
+CGT_INLINE float unorm8(uint32_t p, int c) { return static_cast<float>(static_cast<int32_t>(byte_of(p, c))) / 255.0f; }
+
+template <bool kHw> using FastAcc = std::conditional_t<kHw, uint32_t, float>;
+
+/// out[i] = base[idx[i]] for 16 lanes: one AVX-512 gather, or AVX2 two, or a scalar loop.
+CGT_INLINE void gather16(const int32_t* __restrict base, const int32_t* __restrict idx, int32_t* __restrict out) {
+#if defined(__AVX512F__)
+  // The masked forms: GCC 12 warns (-Wuninitialized) inside the unmasked ones.
+  _mm512_store_si512(out, _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), 0xFFFF, _mm512_load_si512(idx), base, 4));
+#elif defined(__AVX2__)
+  for (int k = 0; k < kW; k += 8)
+    _mm256_store_si256(reinterpret_cast<__m256i*>(out + k),
+                       _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), base,
+                                                   _mm256_load_si256(reinterpret_cast<const __m256i*>(idx + k)),
+                                                   _mm256_set1_epi32(-1), 4));
+#else
+  for (int i = 0; i < kW; ++i) out[i] = base[idx[i]];
+#endif
+}
+CGT_INLINE void gather16(const float* __restrict base, const int32_t* __restrict idx, float* __restrict out) {
+#if defined(__AVX512F__)
+  _mm512_store_ps(out, _mm512_mask_i32gather_ps(_mm512_setzero_ps(), 0xFFFF, _mm512_load_si512(idx), base, 4));
+#elif defined(__AVX2__)
+  for (int k = 0; k < kW; k += 8)
+    _mm256_store_ps(out + k, _mm256_mask_i32gather_ps(_mm256_setzero_ps(), base,
+                                                      _mm256_load_si256(reinterpret_cast<const __m256i*>(idx + k)),
+                                                      _mm256_castsi256_ps(_mm256_set1_epi32(-1)), 4));
+#else
+  for (int i = 0; i < kW; ++i) out[i] = base[idx[i]];
+#endif
+}
+
+/// One level per lane (slot[i]), LINEAR or NEAREST for all 16 lanes. r[c][i].
+template <int NC, bool kHw, Wrap WS, Wrap WT, bool kLin>
+void fast_pass(const uint32_t* __restrict tx, const FastTable& T, const int32_t* __restrict slot,
+               const float* __restrict s, const float* __restrict t, FastAcc<kHw> (*__restrict r)[kW]) {
+  alignas(64) int32_t w[kW], h[kW], off[kW];
+  alignas(64) float fw[kW], fh[kW], iw[kW], ih[kW];
+  gather16(T.w, slot, w);
+  gather16(T.h, slot, h);
+  gather16(T.off, slot, off);
+  gather16(T.fw, slot, fw);
+  gather16(T.fh, slot, fh);
+  gather16(T.iw, slot, iw);
+  gather16(T.ih, slot, ih);
+  const auto* tex = reinterpret_cast<const int32_t*>(tx);
+  if constexpr (kLin) {
+    alignas(64) int32_t i00[kW], i10[kW], i01[kW], i11[kW];
+    alignas(64) float fa[kW], fb[kW];
+    for (int i = 0; i < kW; ++i) {
+      const float u = fsanitize(s[i]) * fw[i] - 0.5f, v = fsanitize(t[i]) * fh[i] - 0.5f;
+      const float fu = std::floor(u), fv = std::floor(v);
+      fa[i] = u - fu;
+      fb[i] = v - fv;
+      const int32_t x0 = fwrap<WS>(fu, fw[i], iw[i]), y0 = fwrap<WT>(fv, fh[i], ih[i]);
+      const int32_t x1 = fwrap_next<WS>(fu, x0, w[i], fw[i]), y1 = fwrap_next<WT>(fv, y0, h[i], fh[i]);
+      i00[i] = off[i] + y0 * w[i] + x0;
+      i10[i] = off[i] + y0 * w[i] + x1;
+      i01[i] = off[i] + y1 * w[i] + x0;
+      i11[i] = off[i] + y1 * w[i] + x1;
+    }
+    alignas(64) int32_t q00[kW], q10[kW], q01[kW], q11[kW];
+    gather16(tex, i00, q00);
+    gather16(tex, i10, q10);
+    gather16(tex, i01, q01);
+    gather16(tex, i11, q11);
+    for (int i = 0; i < kW; ++i) {
+      const float a = fa[i], b = fb[i];
+      const auto p00 = static_cast<uint32_t>(q00[i]), p10 = static_cast<uint32_t>(q10[i]);
+      const auto p01 = static_cast<uint32_t>(q01[i]), p11 = static_cast<uint32_t>(q11[i]);
+      if constexpr (kHw) {
+        const uint32_t a1 = static_cast<uint32_t>(static_cast<int32_t>(a * 256.0f + 0.5f));
+        const uint32_t b1 = static_cast<uint32_t>(static_cast<int32_t>(b * 256.0f + 0.5f));
+        const uint32_t a0 = 256 - a1, b0 = 256 - b1;
+        for (int c = 0; c < NC; ++c) {
+          const uint32_t lo = byte_of(p00, c) * a0 + byte_of(p10, c) * a1;
+          const uint32_t hi = byte_of(p01, c) * a0 + byte_of(p11, c) * a1;
+          r[c][i] = lo * b0 + hi * b1;
+        }
+      } else {
+        const float w00 = (1.0f - a) * (1.0f - b), w10 = a * (1.0f - b), w01 = (1.0f - a) * b, w11 = a * b;
+        for (int c = 0; c < NC; ++c)
+          r[c][i] = w00 * unorm8(p00, c) + w10 * unorm8(p10, c) + w01 * unorm8(p01, c) + w11 * unorm8(p11, c);
+      }
+    }
+  } else {
+    alignas(64) int32_t idx[kW], q[kW];
+    for (int i = 0; i < kW; ++i) {
+      const int32_t x = fwrap<WS>(std::floor(fsanitize(s[i]) * fw[i]), fw[i], iw[i]);
+      const int32_t y = fwrap<WT>(std::floor(fsanitize(t[i]) * fh[i]), fh[i], ih[i]);
+      idx[i] = off[i] + y * w[i] + x;
+    }
+    gather16(tex, idx, q);
+    for (int i = 0; i < kW; ++i) {
+      const auto p = static_cast<uint32_t>(q[i]);
+      for (int c = 0; c < NC; ++c) {
+        if constexpr (kHw) r[c][i] = byte_of(p, c) << 16;
+        else r[c][i] = unorm8(p, c);
+      }
+    }
+  }
+}
+
+/// What each of 16 lanes samples (from choose_levels), and the texel count.
+struct FastLanes {
+  alignas(64) float s[kW], t[kW], frac[kW];
+  alignas(64) int32_t slot1[kW], slot2[kW];
+  bool lin[kW], two[kW];
+  bool any_lin = false, any_near = false, any_two = false;
+
+  /// Lane i (< m) samples slot base + d (2D: base 0; cube: face * kMaxLevels).
+  void choose(const SamplerState& st, const float* lam, const int32_t* slot_base, int q, int m, uint64_t& texels) {
+    any_lin = any_near = any_two = false;
+    LevelChoice c;
+    for (int i = 0; i < m; ++i) {
+      if (i == 0 || !(lam[i] == lam[i - 1])) c = choose_levels(st, lam[i], q);
+      slot1[i] = slot_base[i] + c.d1;
+      slot2[i] = slot_base[i] + (c.two ? c.d2 : c.d1);
+      frac[i] = c.frac;
+      lin[i] = c.linear;
+      two[i] = c.two;
+      any_lin |= c.linear;
+      any_near |= !c.linear;
+      any_two |= c.two;
+      texels += (c.linear ? 4u : 1u) * (c.two ? 2u : 1u);
+    }
+    for (int i = m; i < kW; ++i) {  // padding lanes: level 0 (or the face's), coordinate 0
+      s[i] = t[i] = frac[i] = 0.0f;
+      slot1[i] = slot2[i] = slot_base[0];
+      lin[i] = lin[0];
+      two[i] = false;
+    }
+  }
+};
+
+template <int NC, bool kHw, Wrap WS, Wrap WT>
+void fast_level(const uint32_t* tx, const FastTable& T, const FastLanes& L, const int32_t* slot,
+                FastAcc<kHw> (*r)[kW]) {
+  if (!L.any_near) {
+    fast_pass<NC, kHw, WS, WT, true>(tx, T, slot, L.s, L.t, r);
+  } else if (!L.any_lin) {
+    fast_pass<NC, kHw, WS, WT, false>(tx, T, slot, L.s, L.t, r);
+  } else {
+    alignas(64) FastAcc<kHw> r2[4][kW];
+    fast_pass<NC, kHw, WS, WT, true>(tx, T, slot, L.s, L.t, r);
+    fast_pass<NC, kHw, WS, WT, false>(tx, T, slot, L.s, L.t, r2);
+    for (int c = 0; c < NC; ++c)
+      for (int i = 0; i < kW; ++i) r[c][i] = L.lin[i] ? r[c][i] : r2[c][i];
+  }
+}
+
+/// Sample the 16 lanes of L and write lanes 0 … m−1 to out[c * n + base + i].
+template <int NC, bool kHw, Wrap WS, Wrap WT>
+void fast_chunk(const uint32_t* tx, const FastTable& T, const FastLanes& L, float* out, int n, int base, int m) {
+  alignas(64) FastAcc<kHw> A[4][kW], B[4][kW];
+  alignas(64) float res[4][kW];
+  fast_level<NC, kHw, WS, WT>(tx, T, L, L.slot1, A);
+  if (L.any_two) {
+    fast_level<NC, kHw, WS, WT>(tx, T, L, L.slot2, B);
+    for (int c = 0; c < NC; ++c)
+      for (int i = 0; i < kW; ++i) {
+        if constexpr (kHw) {
+          const uint32_t f1 = static_cast<uint32_t>(static_cast<int32_t>(L.frac[i] * 256.0f + 0.5f)), f0 = 256 - f1;
+          const float both = static_cast<float>(static_cast<double>(A[c][i] * f0 + B[c][i] * f1) / (255.0 * 16777216.0));
+          const float one = static_cast<float>(static_cast<double>(A[c][i]) / (255.0 * 65536.0));
+          res[c][i] = L.two[i] ? both : one;
+        } else {
+          const float f = L.frac[i];
+          const float both = (1.0f - f) * A[c][i] + f * B[c][i];
+          res[c][i] = L.two[i] ? both : A[c][i];
+        }
+      }
+  } else {
+    for (int c = 0; c < NC; ++c)
+      for (int i = 0; i < kW; ++i) {
+        if constexpr (kHw) res[c][i] = static_cast<float>(static_cast<double>(A[c][i]) / (255.0 * 65536.0));
+        else res[c][i] = A[c][i];
+      }
+  }
+  for (int c = 0; c < NC; ++c) std::memcpy(out + c * n + base, res[c], sizeof(float) * static_cast<size_t>(m));
+  if constexpr (NC == 3) std::fill(out + 3 * n + base, out + 3 * n + base + m, 1.0f);
+}
+
+template <int NC, bool kHw, Wrap WS, Wrap WT>
+void sample2D_fast(const Texture2D& tex, const SamplerState& st, const float* s, const float* t, int n, float* out,
+                   float lod, uint64_t& texels) {
+  FastTable T;
+  const int nl = std::min(tex.levels(), kMaxLevels);
+  for (int l = 0; l < nl; ++l) T.set(l, tex.packed_offset(l), tex.width(l), tex.height(l));
+  const int q = nl - 1;
+  const bool lod_needed = needs_lod(st, nl);
+  const uint32_t* tx = tex.packed().data();
+  alignas(64) float lam[kW];
+  alignas(64) const int32_t zero[kW] = {};
+  FastLanes L;
+  for (int base = 0; base < n; base += kW) {
+    const int m = std::min(kW, n - base);
+    if (lod_needed) {
+      if (n % 4 == 0) lane_lambdas(s + base, t + base, m, T.fw[0], T.fh[0], lod, st.lod_bias, lam);
+      else std::fill(lam, lam + m, lod + st.lod_bias);
+    } else {
+      std::fill(lam, lam + m, 0.0f);
+    }
+    std::memcpy(L.s, s + base, sizeof(float) * static_cast<size_t>(m));
+    std::memcpy(L.t, t + base, sizeof(float) * static_cast<size_t>(m));
+    L.choose(st, lam, zero, q, m, texels);
+    fast_chunk<NC, kHw, WS, WT>(tx, T, L, out, n, base, m);
+  }
+}
+
+template <int NC, bool kHw, Wrap WS, Wrap WT>
+void sampleCube_fast(const TextureCube& cube, const SamplerState& st, const float* x, const float* y, const float* z,
+                     int n, float* out, float lod, uint64_t& texels) {
+  FastTable T;
+  const int nl = std::min(cube.face(0).levels(), kMaxLevels);
+  for (int f = 0; f < 6; ++f)
+    for (int l = 0; l < nl; ++l)
+      T.set(f * kMaxLevels + l, cube.packed_offset(f, l), cube.face(f).width(l), cube.face(f).height(l));
+  const int q = nl - 1;
+  const float size = static_cast<float>(cube.size());
+  const bool lod_needed = needs_lod(st, nl);
+  const uint32_t* tx = cube.packed().data();
+  alignas(64) float lam[kW];
+  alignas(64) int32_t face_base[kW];
+  FastLanes L;
+  for (int base = 0; base < n; base += kW) {
+    const int m = std::min(kW, n - base);
+    // select_face without branches: the same comparisons and operations per lane.
+    for (int i = 0; i < m; ++i) {
+      const float vx = x[base + i], vy = y[base + i], vz = z[base + i];
+      const bool nan = !(vx == vx) || !(vy == vy) || !(vz == vz);
+      const float ax = std::fabs(vx), ay = std::fabs(vy), az = std::fabs(vz);
+      const bool zs = az >= ax && az >= ay, ys = !zs && ay >= ax;
+      const int32_t face = zs ? (vz >= 0.0f ? 4 : 5) : ys ? (vy >= 0.0f ? 2 : 3) : (vx >= 0.0f ? 0 : 1);
+      const float ma = zs ? az : ys ? ay : ax;
+      const float sc = zs ? (vz >= 0.0f ? vx : -vx) : ys ? vx : (vx >= 0.0f ? -vz : vz);
+      const float tc = zs ? -vy : ys ? (vy >= 0.0f ? vz : -vz) : -vy;
+      const float fs = 0.5f * (sc / ma + 1.0f), ft = 0.5f * (tc / ma + 1.0f);
+      const bool centre = nan || ma == 0.0f;
+      face_base[i] = (centre ? 4 : face) * kMaxLevels;
+      L.s[i] = centre ? 0.5f : (fs == fs ? fs : 0.5f);
+      L.t[i] = centre ? 0.5f : (ft == ft ? ft : 0.5f);
+    }
+    if (lod_needed) {
+      if (n % 4 == 0) {
+        for (int b = 0; b < m; b += 4) {
+          const int f0 = face_base[b] / kMaxLevels;
+          float s1, t1, s2, t2;
+          project_on_face(f0, x[base + b + 1], y[base + b + 1], z[base + b + 1], s1, t1);
+          project_on_face(f0, x[base + b + 2], y[base + b + 2], z[base + b + 2], s2, t2);
+          const float l = quad_lambda((s1 - L.s[b]) * size, (t1 - L.t[b]) * size, (s2 - L.s[b]) * size,
+                                      (t2 - L.t[b]) * size) +
+                          st.lod_bias;
+          lam[b] = lam[b + 1] = lam[b + 2] = lam[b + 3] = l;
+        }
+      } else {
+        std::fill(lam, lam + m, lod + st.lod_bias);
+      }
+    } else {
+      std::fill(lam, lam + m, 0.0f);
+    }
+    L.choose(st, lam, face_base, q, m, texels);
+    fast_chunk<NC, kHw, WS, WT>(tx, T, L, out, n, base, m);
+  }
+}
+
+bool pow2(int v) { return (v & (v - 1)) == 0; }
+
+/// The fast path's conditions on a texture (all levels) and the sampler state.
+bool fast_ok(const Texture2D& t, const SamplerState& st) {
+  if (st.srgb || t.packed().empty()) return false;
+  for (Wrap w : {st.wrap_s, st.wrap_t})
+    if (w != Wrap::Repeat && w != Wrap::ClampToEdge) return false;
+  for (int l = 0; l < std::min(t.levels(), kMaxLevels); ++l) {
+    if (st.wrap_s == Wrap::Repeat && !pow2(t.width(l))) return false;
+    if (st.wrap_t == Wrap::Repeat && !pow2(t.height(l))) return false;
+  }
+  return true;
+}
+
+template <template <int, bool, Wrap, Wrap> class Run, class... Args>
+void fast_dispatch(int nc, bool hw, Wrap ws, Wrap wt, Args&&... args) {
+  const int key = (nc == 4 ? 8 : 0) | (hw ? 4 : 0) | (ws == Wrap::Repeat ? 2 : 0) | (wt == Wrap::Repeat ? 1 : 0);
+  constexpr Wrap R = Wrap::Repeat, C = Wrap::ClampToEdge;
+  switch (key) {
+#define CGT_FAST(K, NC, HW, WS, WT) \
+  case K: Run<NC, HW, WS, WT>::go(std::forward<Args>(args)...); return;
+    CGT_FAST(0, 3, false, C, C) CGT_FAST(1, 3, false, C, R) CGT_FAST(2, 3, false, R, C) CGT_FAST(3, 3, false, R, R)
+    CGT_FAST(4, 3, true, C, C) CGT_FAST(5, 3, true, C, R) CGT_FAST(6, 3, true, R, C) CGT_FAST(7, 3, true, R, R)
+    CGT_FAST(8, 4, false, C, C) CGT_FAST(9, 4, false, C, R) CGT_FAST(10, 4, false, R, C) CGT_FAST(11, 4, false, R, R)
+    CGT_FAST(12, 4, true, C, C) CGT_FAST(13, 4, true, C, R) CGT_FAST(14, 4, true, R, C) CGT_FAST(15, 4, true, R, R)
+#undef CGT_FAST
+    default: return;
+  }
+}
+template <int NC, bool HW, Wrap WS, Wrap WT> struct Fast2D {
+  template <class... A> static void go(A&&... a) { sample2D_fast<NC, HW, WS, WT>(std::forward<A>(a)...); }
+};
+template <int NC, bool HW, Wrap WS, Wrap WT> struct FastCube {
+  template <class... A> static void go(A&&... a) { sampleCube_fast<NC, HW, WS, WT>(std::forward<A>(a)...); }
+};
+
+bool fast_applies_2d(const Sampler2D& sampler) {
+  return sampler.texture != nullptr && sampler.texture->levels() > 0 && fast_ok(*sampler.texture, sampler.state);
+}
+bool fast_applies_cube(const SamplerCube& sampler) {
+  if (sampler.method != NormalizeMethod::CubeMap || sampler.texture == nullptr || sampler.state.seamless) return false;
+  if (sampler.texture->packed().empty() || sampler.texture->face(0).levels() == 0) return false;
+  return fast_ok(sampler.texture->face(0), sampler.state);  // faces share size and format
+}
+
 }  // namespace
 
 CubeCoord cube_face_coord(float x, float y, float z) { return select_face(x, y, z); }
 
-void sample2D(const Sampler2D& sampler, const float* s, const float* t, int n, float* out, float lod) {
+namespace {
+void sample2D_any(const Sampler2D& sampler, const float* s, const float* t, int n, float* out, float lod, bool fast) {
   if (n <= 0) return;
   if (sampler.texture == nullptr || sampler.texture->levels() == 0) {
     // An unbound unit samples as GL's incomplete texture: (0, 0, 0, 1).
@@ -581,17 +958,48 @@ void sample2D(const Sampler2D& sampler, const float* s, const float* t, int n, f
     return;
   }
   uint64_t texels = 0;
-  dispatch<Run2D>(sampler.texture->format(), sampler.state.precision, sampler.state.srgb, *sampler.texture,
-                  sampler.state, s, t, n, out, lod, texels);
+  if (fast && fast_applies_2d(sampler)) {
+    fast_dispatch<Fast2D>(channels(sampler.texture->format()), sampler.state.precision == Precision::Hardware,
+                          sampler.state.wrap_s, sampler.state.wrap_t, *sampler.texture, sampler.state, s, t, n, out,
+                          lod, texels);
+  } else {
+    dispatch<Run2D>(sampler.texture->format(), sampler.state.precision, sampler.state.srgb, *sampler.texture,
+                    sampler.state, s, t, n, out, lod, texels);
+  }
   count(sampler.unit, n, texels);
 }
+void sampleCube_any(const SamplerCube& sampler, const float* x, const float* y, const float* z, int n, float* out,
+                    float lod, bool fast);
+}  // namespace
+
+void sample2D(const Sampler2D& sampler, const float* s, const float* t, int n, float* out, float lod) {
+  sample2D_any(sampler, s, t, n, out, lod, true);
+}
+
+void sampleCube(const SamplerCube& sampler, const float* x, const float* y, const float* z, int n, float* out,
+                float lod) {
+  sampleCube_any(sampler, x, y, z, n, out, lod, true);
+}
+
+namespace detail {
+void sample2D_reference(const Sampler2D& sampler, const float* s, const float* t, int n, float* out, float lod) {
+  sample2D_any(sampler, s, t, n, out, lod, false);
+}
+void sampleCube_reference(const SamplerCube& sampler, const float* x, const float* y, const float* z, int n,
+                          float* out, float lod) {
+  sampleCube_any(sampler, x, y, z, n, out, lod, false);
+}
+bool fast_path_applies(const Sampler2D& sampler) { return fast_applies_2d(sampler); }
+bool fast_path_applies(const SamplerCube& sampler) { return fast_applies_cube(sampler); }
+}  // namespace detail
 
 void sampleCube(const SamplerCube& sampler, const float* x, const float* y, const float* z, int n, float* out) {
   sampleCube(sampler, x, y, z, n, out, 0.0f);
 }
 
-void sampleCube(const SamplerCube& sampler, const float* x, const float* y, const float* z, int n, float* out,
-                float lod) {
+namespace {
+void sampleCube_any(const SamplerCube& sampler, const float* x, const float* y, const float* z, int n, float* out,
+                    float lod, bool fast) {
   if (n <= 0) return;
   switch (sampler.method) {
     case NormalizeMethod::CubeMap: {
@@ -601,8 +1009,14 @@ void sampleCube(const SamplerCube& sampler, const float* x, const float* y, cons
         return;
       }
       uint64_t texels = 0;
-      dispatch<RunCube>(sampler.texture->format(), sampler.state.precision, sampler.state.srgb, *sampler.texture,
-                        sampler.state, x, y, z, n, out, lod, texels);
+      if (fast && fast_applies_cube(sampler)) {
+        fast_dispatch<FastCube>(channels(sampler.texture->format()), sampler.state.precision == Precision::Hardware,
+                                sampler.state.wrap_s, sampler.state.wrap_t, *sampler.texture, sampler.state, x, y, z,
+                                n, out, lod, texels);
+      } else {
+        dispatch<RunCube>(sampler.texture->format(), sampler.state.precision, sampler.state.srgb, *sampler.texture,
+                          sampler.state, x, y, z, n, out, lod, texels);
+      }
       if (sampler.renormalize) {
         // expand (n = 2 (c − 0.5)), normalize as Math does (zero stays zero), range-compress.
         for (int i = 0; i < n; ++i) {
@@ -669,6 +1083,7 @@ void sampleCube(const SamplerCube& sampler, const float* x, const float* y, cons
   }
   count(sampler.unit, n, 0);
 }
+}  // namespace
 
 // ---- names ------------------------------------------------------------------------------------
 

@@ -131,6 +131,31 @@ Texture2D::Texture2D(Format format, int width, int height, std::vector<uint8_t> 
                 "x" + std::to_string(height) + " " + std::string(to_string(format)) + " texture (expected " +
                 std::to_string(level_bytes(format, width, height)) + ")");
   levels_.push_back(Level{width, height, std::move(data)});
+  repack();
+}
+
+void Texture2D::repack() {
+  packed_.clear();
+  packed_offset_.fill(0);
+  if (format_ != Format::RGB8 && format_ != Format::RGBA8) return;
+  const int nl = std::min<int>(static_cast<int>(levels_.size()), static_cast<int>(packed_offset_.size()));
+  int64_t total = 0;
+  for (int l = 0; l < nl; ++l) total += static_cast<int64_t>(levels_[l].width) * levels_[l].height;
+  if (total >= (int64_t{1} << 31)) return;
+  packed_.resize(static_cast<size_t>(total));
+  const int nc = channels(format_);
+  int64_t off = 0;
+  for (int l = 0; l < nl; ++l) {
+    packed_offset_[static_cast<size_t>(l)] = off;
+    const Level& lv = levels_[l];
+    const size_t count = static_cast<size_t>(lv.width) * static_cast<size_t>(lv.height);
+    const uint8_t* p = lv.data.data();
+    for (size_t i = 0; i < count; ++i, p += nc) {
+      const uint32_t a = nc == 4 ? p[3] : 255u;
+      packed_[static_cast<size_t>(off) + i] = uint32_t{p[0]} | uint32_t{p[1]} << 8 | uint32_t{p[2]} << 16 | a << 24;
+    }
+    off += static_cast<int64_t>(count);
+  }
 }
 
 Texture2D Texture2D::from_floats(Format format, int width, int height, const std::vector<float>& values) {
@@ -154,6 +179,7 @@ void Texture2D::generate_mipmaps(MipFilter filter) {
   levels_.resize(1);
   while (levels_.back().width > 1 || levels_.back().height > 1)
     levels_.push_back(downsample(format_, levels_.back(), filter));
+  repack();
 }
 
 void Texture2D::set_levels(std::vector<Level> levels) {
@@ -174,6 +200,7 @@ void Texture2D::set_levels(std::vector<Level> levels) {
                   " bytes, expected " + std::to_string(level_bytes(format_, l.width, l.height)));
   }
   levels_ = std::move(levels);
+  repack();
 }
 
 std::array<float, 4> Texture2D::texel(int level, int x, int y) const {
@@ -200,6 +227,19 @@ TextureCube::TextureCube(std::array<Texture2D, 6> faces) : faces_(std::move(face
                   std::to_string(t.height()) + ", not square");
     if (t.width() != faces_[0].width() || t.format() != faces_[0].format() || t.levels() != faces_[0].levels())
       throw Error("cube texture: face " + name + " differs from face px in size, format or level count");
+  }
+  int64_t total = 0;
+  for (const Texture2D& t : faces_) {
+    if (t.packed().empty()) return;
+    total += static_cast<int64_t>(t.packed().size());
+  }
+  if (total >= (int64_t{1} << 31)) return;
+  packed_.reserve(static_cast<size_t>(total));
+  for (int f = 0; f < 6; ++f) {
+    const int64_t base = static_cast<int64_t>(packed_.size());
+    for (int l = 0; l < std::min(faces_[f].levels(), 16); ++l)
+      packed_offset_[static_cast<size_t>(f * 16 + l)] = base + faces_[f].packed_offset(l);
+    packed_.insert(packed_.end(), faces_[f].packed().begin(), faces_[f].packed().end());
   }
 }
 

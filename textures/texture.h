@@ -66,9 +66,18 @@ class Texture2D {
   /// Texel (x, y) of a level decoded to float RGBA (missing channels: 0, 0, 1 as GL: G=B=0, A=1).
   std::array<float, 4> texel(int level, int x, int y) const;
 
+  /// Internal to textures/ (the samplers' fast path): for RGB8 and RGBA8, every level's texels as
+  /// one uint32 each (r | g << 8 | b << 16 | a << 24, a = 255 for RGB8), levels one after another
+  /// (level l starts at packed_offset(l)); empty for other formats or above 2^31 texels in all.
+  const std::vector<uint32_t>& packed() const { return packed_; }
+  int64_t packed_offset(int level) const { return packed_offset_[static_cast<size_t>(level)]; }
+
  private:
+  void repack();
   Format format_ = Format::RGBA8;
   std::vector<Level> levels_;
+  std::vector<uint32_t> packed_;
+  std::array<int64_t, 16> packed_offset_{};
 };
 
 /// Faces in GL order: +X, −X, +Y, −Y, +Z, −Z. Every face square and of one size.
@@ -87,8 +96,15 @@ class TextureCube {
   int size() const { return faces_[0].width(); }
   Format format() const { return faces_[0].format(); }
 
+  /// Internal (fast path): the six faces' packed() texels one after another; face f level l starts
+  /// at packed_offset(f, l). Empty unless every face has them and the total fits in 2^31 texels.
+  const std::vector<uint32_t>& packed() const { return packed_; }
+  int64_t packed_offset(int face, int level) const { return packed_offset_[static_cast<size_t>(face * 16 + level)]; }
+
  private:
   std::array<Texture2D, 6> faces_;
+  std::vector<uint32_t> packed_;
+  std::array<int64_t, 6 * 16> packed_offset_{};
 };
 
 }  // namespace tex

@@ -70,9 +70,13 @@ class Cli : public ::testing::Test {
   }
   std::string path(const std::string& name) const { return (dir / name).string(); }
   /// cgpipe ARGS (a shell word list), capturing stdout, stderr and the exit code.
-  Result run(const std::string& args) const {
+  /// Run cgpipe with `args`. unprivileged: as user 'nobody' even when the tests run as root (CI
+  /// does), so folder permissions really stop it.
+  Result run(const std::string& args, bool unprivileged = false) const {
     const fs::path out = dir / ".stdout", err = dir / ".stderr";
-    std::string cmd = quote(CGPIPE_BIN) + " " + args + " >" + quote(out.string()) + " 2>" + quote(err.string());
+    const std::string prefix =
+        unprivileged && ::geteuid() == 0 ? "setpriv --reuid=65534 --regid=65534 --clear-groups " : "";
+    std::string cmd = prefix + quote(CGPIPE_BIN) + " " + args + " >" + quote(out.string()) + " 2>" + quote(err.string());
     int status = std::system(cmd.c_str());
     Result r;
     r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
@@ -162,13 +166,13 @@ TEST_F(Cli, UnwritableOutputIsIoErrorAndWritesNothing) {
   expect_error(run("run wall --frames 0:2 -o " + quote(path("no-folder/f.png"))), 4, "no-folder");
   expect_error(run("run wall --dump depth --dump-file " + quote(path("no-folder/d.exr"))), 4, "no-folder");
   EXPECT_EQ(files(dir), std::vector<std::string>{"a-file"});
-  if (::geteuid() != 0) {  // permissions do not stop root
-    fs::create_directories(dir / "ro");
-    fs::permissions(dir / "ro", fs::perms::owner_read | fs::perms::owner_exec);
-    expect_error(run("run wall -o " + quote(path("ro/x.png"))), 4, "not writable");
-    fs::permissions(dir / "ro", fs::perms::owner_all);
-    EXPECT_TRUE(files(dir / "ro").empty());
-  }
+  // A read-only folder (run as 'nobody', since permissions do not stop root).
+  fs::create_directories(dir / "ro");
+  fs::permissions(dir / "ro", fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read |
+                                  fs::perms::group_exec | fs::perms::others_read | fs::perms::others_exec);
+  expect_error(run("run wall -o " + quote(path("ro/x.png")), /*unprivileged=*/true), 4, "not writable");
+  fs::permissions(dir / "ro", fs::perms::owner_all);
+  EXPECT_TRUE(files(dir / "ro").empty());
 }
 
 TEST_F(Cli, ExistingOutputUntouchedAfterFailedRun) {

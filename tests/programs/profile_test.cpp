@@ -31,10 +31,13 @@ std::string slurp(const fs::path& p) {
   return s.str();
 }
 
-const json* method(const json& scene, const std::string& label) {
+/// The row of a method by its canonical label; fails the test (not the process) when missing.
+const json& method(const json& scene, const std::string& label) {
+  static const json missing = json::object();
   for (const auto& m : scene["methods"])
-    if (m["method"] == label) return &m;
-  return nullptr;
+    if (m["method"] == label) return m;
+  ADD_FAILURE() << "no row for method " << label;
+  return missing;
 }
 
 /// A small profile shared by the tests below (rendered once).
@@ -109,39 +112,35 @@ TEST(Profile, ErrorsRankAsTheirPrecision) {
   for (const auto& s : p.report["scenes"]) {
     for (const auto& site : s["sites"]) {
       const std::string k = site.get<std::string>();
-      auto mean = [&](const std::string& label) {
-        const json* m = method(s, label);
-        EXPECT_NE(m, nullptr) << label;
-        return m ? (*m)["sites"][k]["angular_error_deg"]["mean"].get<double>() : 0.0;
+      auto stat = [&](const std::string& label, const char* which) {
+        return method(s, label).value(json::json_pointer("/sites/" + k + "/angular_error_deg/" + which), 1e9);
       };
-      auto max = [&](const std::string& label) {
-        const json* m = method(s, label);
-        return m ? (*m)["sites"][k]["angular_error_deg"]["max"].get<double>() : 0.0;
-      };
+      auto mean = [&](const std::string& label) { return stat(label, "mean"); };
+      auto max = [&](const std::string& label) { return stat(label, "max"); };
       // fp32 normalize: within a few ulps of the reference, far below any cube map.
       EXPECT_LT(max("math:float"), 1e-4) << k;
       // A 32² RGB8 cube: each byte step is ~0.45°; bilinear weights keep errors under ~1.5°.
-      EXPECT_GT(mean("cube:32:linear:rgb8:toolkit"), 0.02) << k;
-      EXPECT_LT(max("cube:32:linear:rgb8:toolkit"), 3.0) << k;
+      EXPECT_GT(mean("cube:32:linear:rgb8:toolkit:exact"), 0.02) << k;
+      EXPECT_LT(max("cube:32:linear:rgb8:toolkit:exact"), 3.0) << k;
       // NEAREST on a 32² face: up to half a texel (≈1.4°) of direction error; worse than LINEAR.
-      EXPECT_GT(mean("cube:32:nearest:rgb8:toolkit"), mean("cube:32:linear:rgb8:toolkit")) << k;
+      EXPECT_GT(mean("cube:32:nearest:rgb8:toolkit:exact"), mean("cube:32:linear:rgb8:toolkit:exact")) << k;
       // fp16 normalize: ~11 bits, i.e. around 0.03° at most.
       EXPECT_LT(max("math:half"), 0.2) << k;
       EXPECT_GT(mean("math:half"), mean("math:float")) << k;
       // A 256² RGB16 cube is far better than the 32² RGB8 one.
-      EXPECT_LT(mean("cube:256:linear:rgb16"), mean("cube:32:linear:rgb8:toolkit") / 4) << k;
-      // Unnormalized: direction exact, length wrong (interpolated vectors are long).
-      const json* none = method(s, "math:none");
-      ASSERT_NE(none, nullptr);
-      EXPECT_LT((*none)["sites"][k]["angular_error_deg"]["max"].get<double>(), 1e-4);
-      EXPECT_GT((*none)["sites"][k]["length_error"]["max"].get<double>(), 1.0);
+      EXPECT_LT(mean("cube:256:linear:rgb16:round:exact"), mean("cube:32:linear:rgb8:toolkit:exact") / 4) << k;
+      // Unnormalized: direction exact, length wrong. The light vectors are long (the light is metres
+      // away); C8E3v normalizes halfAngle per vertex, so interpolated it is only a little short of 1.
+      const json& none = method(s, "math:none");
+      EXPECT_LT(none.value(json::json_pointer("/sites/" + k + "/angular_error_deg/max"), 1e9), 1e-4);
+      EXPECT_GT(none.value(json::json_pointer("/sites/" + k + "/length_error/max"), 0.0), k == "halfAngle" ? 1e-3 : 1.0);
     }
     // The image rendered with fp32 normalize is the reference image within one level.
-    EXPECT_LE((*method(s, "math:float"))["image"]["max_levels"].get<double>(), 1.0);
-    EXPECT_GT((*method(s, "cube:32:nearest:rgb8:toolkit"))["image"]["share_differ"].get<double>(), 0.0);
+    EXPECT_LE(method(s, "math:float").value("/image/max_levels"_json_pointer, 1e9), 1.0);
+    EXPECT_GT(method(s, "cube:32:nearest:rgb8:toolkit:exact").value("/image/share_differ"_json_pointer, 0.0), 0.0);
     // A cube map fetches texels, math does not.
-    EXPECT_GT((*method(s, "cube:32:linear:rgb8:toolkit"))["texels_per_vector"].get<double>(), 3.9);
-    EXPECT_EQ((*method(s, "math:float"))["texels_per_vector"].get<double>(), 0.0);
+    EXPECT_GT(method(s, "cube:32:linear:rgb8:toolkit:exact").value("texels_per_vector", 0.0), 3.9);
+    EXPECT_EQ(method(s, "math:float").value("texels_per_vector", 1.0), 0.0);
   }
 }
 

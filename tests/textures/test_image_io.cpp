@@ -1,10 +1,13 @@
 // Image I/O: PNG 8/16 and EXR round trips, named EXR channels, refusal of bad, truncated and
 // oversized files, and writes that never leave a half-written or temporary file behind.
 #include <gtest/gtest.h>
+#include <grp.h>
 #include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <csignal>
+#include <cstdio>
 
 #include <filesystem>
 #include <fstream>
@@ -187,14 +190,42 @@ TEST_F(ImageIO, FailedWriteLeavesNothingBehind) {
 }
 
 TEST_F(ImageIO, UnwritableFolderKeepsTheExistingFile) {
-  if (::geteuid() == 0) GTEST_SKIP() << "root ignores folder permissions";
+  // Root ignores folder permissions, so the write attempt runs in a child process that first drops
+  // to the unprivileged user 'nobody' (65534) when running as root (CI does); the folder (owned by
+  // us, root or not) is made 0555. The child's exit code tells what happened.
+  enum : int { kThrew = 0, kNoThrow = 1, kOtherError = 2, kCannotDrop = 3, kStillPrivileged = 4 };
   const uint8_t old_px[] = {9, 9, 9, 9};
   tex::write_png8(path("keep.png"), 2, 2, 1, old_px, false);
   const std::string before = read_all(path("keep.png"));
-  fs::permissions(dir_, fs::perms::owner_read | fs::perms::owner_exec);
-  const uint8_t px[] = {1, 2, 3, 4};
-  EXPECT_THROW(tex::write_png8(path("keep.png"), 2, 2, 1, px, false), tex::Error);
+  fs::permissions(dir_, fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read |
+                            fs::perms::group_exec | fs::perms::others_read | fs::perms::others_exec);
+  std::fflush(nullptr);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0) << "fork failed";
+  if (child == 0) {
+    ::alarm(30);  // never hang the test run
+    if (::geteuid() == 0) {
+      constexpr uid_t kNobody = 65534;
+      if (::setgroups(0, nullptr) != 0 || ::setgid(kNobody) != 0 || ::setuid(kNobody) != 0) ::_exit(kCannotDrop);
+      if (::setuid(0) == 0) ::_exit(kStillPrivileged);  // the drop must be irreversible
+    }
+    int code = kNoThrow;
+    try {
+      const uint8_t px[] = {1, 2, 3, 4};
+      tex::write_png8(path("keep.png"), 2, 2, 1, px, false);
+    } catch (const tex::Error&) {
+      code = kThrew;
+    } catch (...) {
+      code = kOtherError;
+    }
+    ::_exit(code);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
   fs::permissions(dir_, fs::perms::owner_all);
+  ASSERT_TRUE(WIFEXITED(status)) << "child ended by signal " << (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  EXPECT_EQ(WEXITSTATUS(status), kThrew) << "0 threw tex::Error, 1 wrote, 2 other exception, 3 cannot drop "
+                                            "privileges, 4 privileges not dropped";
   EXPECT_TRUE(read_all(path("keep.png")) == before);
   EXPECT_EQ(temp_files(), 0);
 }

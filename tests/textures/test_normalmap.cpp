@@ -169,6 +169,27 @@ TEST(BrickField, DeterministicAndScalesWithSize) {
   EXPECT_LT(flat, 16384 * 3 / 5);
 }
 
+TEST(BrickField, FlatAtTheSpecsProbePoints) {
+  // Spec §6.3: the texels around uv (0.5, 0.5) and uv (0, 0.5) are flat brick faces at levels 0 and
+  // 1; the scene tests read the wall's centre pixel there. Exactly the flat normal (128, 128, 255).
+  const auto t = tex::make_normal_map(tex::brick_height_field(128), {}, tex::Format::RGB8);
+  auto expect_flat = [&](int level, int cx, int cy, int r) {
+    const auto& L = t.level(level);
+    for (int y = cy - r; y <= cy + r; ++y)
+      for (int x = cx - r; x <= cx + r; ++x) {
+        const int xi = (x + L.width) % L.width;
+        const uint8_t* b = L.data.data() + (static_cast<size_t>(y) * L.width + xi) * 3;
+        EXPECT_EQ(b[0], 128) << "level " << level << " texel " << xi << "," << y;
+        EXPECT_EQ(b[1], 128) << "level " << level << " texel " << xi << "," << y;
+        EXPECT_EQ(b[2], 255) << "level " << level << " texel " << xi << "," << y;
+      }
+  };
+  expect_flat(0, 64, 64, 2);
+  expect_flat(0, 0, 64, 2);
+  expect_flat(1, 32, 32, 1);
+  expect_flat(1, 0, 32, 1);
+}
+
 TEST(Names, NormalMapEnums) {
   for (auto name : {"forward", "central", "sobel", "scharr"}) {
     Kernel k{};
