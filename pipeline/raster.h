@@ -9,6 +9,15 @@
 // for the fragment program; a batch is flushed when full and at the end of each triangle, so
 // triangles stay ordered. Quad packing never changes a value: everything a lane computes depends
 // only on its own quad.
+//
+// Fast paths (the same arithmetic as the plain loops kept for builds without AVX-512, so images
+// are bit-identical whichever path or lane mode runs): a 4x4 block's barycentrics come from one
+// exact int64 edge evaluation at its corner plus per-triangle int64 lane offsets, converted to
+// float 16 lanes at once; depth, perspective divide (one exact division per lane) and the K
+// varyings are 16-wide; a block whose four quads are live is interpolated straight into the
+// batch, and a block with every pixel live is written as four 16-byte rows; 4x4-block
+// reject/accept inside a split 16x16 block and the per-pixel masks are 16-wide int64 compares.
+// Counters are kept per tile and added once (no cache line shared between threads).
 #pragma once
 
 #include <algorithm>
@@ -467,7 +476,8 @@ class TileRaster {
                                    _mm512_mul_ps(b2, _mm512_set1_ps(t.iw2)));
     const __m512 r = _mm512_div_ps(_mm512_set1_ps(1.0f), q);
     for (int f = 0; f < K; ++f) {
-      const __m512 s = _mm512_add_ps(_mm512_mul_ps(b1, _mm512_set1_ps(t.d1[f])), _mm512_mul_ps(b2, _mm512_set1_ps(t.d2[f])));
+      const __m512 s =
+          _mm512_add_ps(_mm512_mul_ps(b1, _mm512_set1_ps(t.d1[f])), _mm512_mul_ps(b2, _mm512_set1_ps(t.d2[f])));
       _mm512_store_ps(dst + f * stride, _mm512_add_ps(_mm512_set1_ps(t.a0[f]), _mm512_mul_ps(s, r)));
     }
 #else

@@ -7,6 +7,7 @@
 #include "textures/sampler.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <type_traits>
@@ -602,8 +603,11 @@ struct FastTable {
 };
 
 CGT_INLINE float fsanitize(float c) {
-  c = c == c ? c : 0.0f;
-  return c < -1e30f ? -1e30f : (1e30f < c ? 1e30f : c);  // std::clamp's comparisons
+  // NaN -> 0 tested on the bits (a branch-free select the compiler vectorises), then std::clamp's
+  // comparisons as std::max / std::min.
+  const uint32_t bits = std::bit_cast<uint32_t>(c) & 0x7fffffffu;
+  c = std::bit_cast<float>(bits > 0x7f800000u ? 0u : std::bit_cast<uint32_t>(c));
+  return std::min(std::max(c, -1e30f), 1e30f);
 }
 
 /// One wrapped index from an integer-valued float.

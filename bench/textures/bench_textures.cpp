@@ -9,6 +9,7 @@
 #include "textures/normalmap.h"
 #include "textures/normcube.h"
 #include "textures/sampler.h"
+#include "textures/sampler_reference.h"
 
 namespace {
 
@@ -35,6 +36,7 @@ void make_quads(std::vector<float>& s, std::vector<float>& t, float texels_per_p
 void BM_Sample2D(benchmark::State& state) {
   const auto filter = static_cast<tex::Filter>(state.range(0));
   const auto precision = static_cast<tex::Precision>(state.range(1));
+  const bool reference = state.range(2) != 0;  // 1: the scalar reference path, for comparison
   static const tex::Texture2D map = tex::make_normal_map(tex::brick_height_field(128), {});
   tex::Sampler2D s{.texture = &map};
   s.state.min_filter = filter;
@@ -44,23 +46,30 @@ void BM_Sample2D(benchmark::State& state) {
   float out[4 * kLanes];
   for (auto _ : state) {
     for (int b = 0; b < kFragments; b += kLanes) {
-      tex::sample2D(s, ss.data() + b, tt.data() + b, kLanes, out);
+      if (reference) tex::detail::sample2D_reference(s, ss.data() + b, tt.data() + b, kLanes, out);
+      else tex::sample2D(s, ss.data() + b, tt.data() + b, kLanes, out);
       benchmark::DoNotOptimize(out);
     }
   }
   state.counters["samples/s"] =
       benchmark::Counter(static_cast<double>(state.iterations()) * kFragments, benchmark::Counter::kIsRate);
   std::string label(tex::to_string(filter));  // appended: GCC 12 warns falsely on "/" + string
-  label.append("/").append(tex::to_string(precision));
+  label.append("/").append(tex::to_string(precision)).append(reference ? "/reference" : "/fast");
   state.SetLabel(label);
 }
 BENCHMARK(BM_Sample2D)
-    ->Args({static_cast<int>(tex::Filter::Nearest), 0})
-    ->Args({static_cast<int>(tex::Filter::Linear), 0})
-    ->Args({static_cast<int>(tex::Filter::Linear), 1})
-    ->Args({static_cast<int>(tex::Filter::LinearMipmapNearest), 0})
-    ->Args({static_cast<int>(tex::Filter::LinearMipmapLinear), 0})
-    ->Args({static_cast<int>(tex::Filter::LinearMipmapLinear), 1});
+    ->Args({static_cast<int>(tex::Filter::Nearest), 0, 0})
+    ->Args({static_cast<int>(tex::Filter::Nearest), 0, 1})
+    ->Args({static_cast<int>(tex::Filter::Linear), 0, 0})
+    ->Args({static_cast<int>(tex::Filter::Linear), 0, 1})
+    ->Args({static_cast<int>(tex::Filter::Linear), 1, 0})
+    ->Args({static_cast<int>(tex::Filter::Linear), 1, 1})
+    ->Args({static_cast<int>(tex::Filter::LinearMipmapNearest), 0, 0})
+    ->Args({static_cast<int>(tex::Filter::LinearMipmapNearest), 0, 1})
+    ->Args({static_cast<int>(tex::Filter::LinearMipmapLinear), 0, 0})
+    ->Args({static_cast<int>(tex::Filter::LinearMipmapLinear), 0, 1})
+    ->Args({static_cast<int>(tex::Filter::LinearMipmapLinear), 1, 0})
+    ->Args({static_cast<int>(tex::Filter::LinearMipmapLinear), 1, 1});
 
 std::vector<float> directions(int axis) {
   std::mt19937 rng(7 + axis);
@@ -76,11 +85,13 @@ void BM_SampleCube(benchmark::State& state) {
   tex::SamplerCube s{.texture = &cube, .method = method};
   s.state.precision = static_cast<tex::Precision>(state.range(1));
   s.state.seamless = state.range(2) != 0;
+  const bool reference = state.range(3) != 0;
   const auto x = directions(0), y = directions(1), z = directions(2);
   float out[4 * kLanes];
   for (auto _ : state) {
     for (int b = 0; b < kFragments; b += kLanes) {
-      tex::sampleCube(s, x.data() + b, y.data() + b, z.data() + b, kLanes, out);
+      if (reference) tex::detail::sampleCube_reference(s, x.data() + b, y.data() + b, z.data() + b, kLanes, out);
+      else tex::sampleCube(s, x.data() + b, y.data() + b, z.data() + b, kLanes, out);
       benchmark::DoNotOptimize(out);
     }
   }
@@ -90,16 +101,20 @@ void BM_SampleCube(benchmark::State& state) {
   if (method == tex::NormalizeMethod::CubeMap) {
     label.append("/").append(tex::to_string(s.state.precision));
     if (s.state.seamless) label.append("/seamless");
+    label.append(reference ? "/reference" : "/fast");
   }
   state.SetLabel(label);
 }
 BENCHMARK(BM_SampleCube)
-    ->Args({static_cast<int>(tex::NormalizeMethod::CubeMap), 0, 0})
-    ->Args({static_cast<int>(tex::NormalizeMethod::CubeMap), 1, 0})
-    ->Args({static_cast<int>(tex::NormalizeMethod::CubeMap), 0, 1})
-    ->Args({static_cast<int>(tex::NormalizeMethod::Math), 0, 0})
-    ->Args({static_cast<int>(tex::NormalizeMethod::Reference), 0, 0})
-    ->Args({static_cast<int>(tex::NormalizeMethod::None), 0, 0});
+    ->Args({static_cast<int>(tex::NormalizeMethod::CubeMap), 0, 0, 0})
+    ->Args({static_cast<int>(tex::NormalizeMethod::CubeMap), 0, 0, 1})
+    ->Args({static_cast<int>(tex::NormalizeMethod::CubeMap), 1, 0, 0})
+    ->Args({static_cast<int>(tex::NormalizeMethod::CubeMap), 1, 0, 1})
+    ->Args({static_cast<int>(tex::NormalizeMethod::CubeMap), 0, 1, 0})
+    ->Args({static_cast<int>(tex::NormalizeMethod::CubeMap), 0, 1, 1})
+    ->Args({static_cast<int>(tex::NormalizeMethod::Math), 0, 0, 0})
+    ->Args({static_cast<int>(tex::NormalizeMethod::Reference), 0, 0, 0})
+    ->Args({static_cast<int>(tex::NormalizeMethod::None), 0, 0, 0});
 
 }  // namespace
 

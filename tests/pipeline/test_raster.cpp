@@ -326,6 +326,33 @@ TEST(Depth, EveryCompareFuncAndWriteMask) {
       }
 }
 
+TEST(Depth, BlocksCrossingTheRightEdgeTouchOnlyCoveredPixels) {
+  // Width and height not multiples of 4: the 4x4 blocks at the right edge reach past the row end
+  // (into the next row, or past the buffer on the last row). Only covered pixels may be read or
+  // written: the uncovered left columns keep the cleared depth, the covered right ones get z.
+  for (int W : {61, 62, 63, 65, 67}) {
+    const int H = 37;
+    cgp::Framebuffer fb(W, H, {.depth = true});
+    fb.clear({0, 0, 0, 0}, 1.0f);
+    RasterState st;
+    st.topology = Topology::Quads;
+    st.depth_test = true;
+    const double x0 = W / 2 + 0.25;
+    const auto s = draw<testprog::FlatFP>(fb, st, {win(fb, x0, 0, 0.0f), win(fb, W, 0, 0.0f), win(fb, W, H, 0.0f),
+                                                   win(fb, x0, H, 0.0f)},
+                                          {}, {{1, 1, 1, 1}});
+    int covered = 0;
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        const bool in = x + 0.5 > x0;
+        covered += in;
+        EXPECT_EQ(fb.depth()[y * W + x], in ? 0.5f : 1.0f) << W << ": " << x << "," << y;
+        EXPECT_EQ(lit(fb, x, y), in) << W << ": " << x << "," << y;
+      }
+    EXPECT_EQ(s.fragments_passed_depth, static_cast<uint64_t>(covered));
+  }
+}
+
 TEST(Depth, InterpolatedLinearlyInWindowSpaceAndIgnoredWithoutBuffer) {
   cgp::Framebuffer fb(64, 64, {.depth = true});
   fb.clear({0, 0, 0, 0}, 1.0f);

@@ -5,6 +5,7 @@ cgpipe_add_test(test_textures
   test_normalmap.cpp
   test_image_io.cpp
   normalizers_test.cpp
+  test_sampler_fast.cpp
 )
 target_link_libraries(test_textures PRIVATE cgpipe_textures)
 

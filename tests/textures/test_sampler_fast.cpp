@@ -1,0 +1,153 @@
+// The samplers' fast path against the reference scalar path: bit equality on random and edge
+// coordinates for every format, filter, wrap and precision the fast path covers.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "textures/normalmap.h"
+#include "textures/normcube.h"
+#include "textures/sampler_reference.h"
+#include "textures/texture.h"
+
+namespace {
+
+using tex::Filter;
+using tex::Precision;
+using tex::Wrap;
+
+std::vector<float> coords(std::mt19937& rng, int n) {
+  std::uniform_real_distribution<float> u(-3.0f, 3.0f);
+  std::uniform_int_distribution<int> pick(0, 9);
+  const float special[] = {0.0f, -0.0f, 1.0f, 0.5f, 1e7f, -1e7f, std::numeric_limits<float>::quiet_NaN(),
+                           std::numeric_limits<float>::infinity(), -1e30f, 4e18f, 0.5f / 64, 1.0f / 128,
+                           63.5f / 64, -1.0f / 64, 3e9f};
+  std::vector<float> v(static_cast<size_t>(n));
+  for (auto& x : v) {
+    const int k = pick(rng);
+    if (k == 0) x = special[rng() % (sizeof(special) / sizeof(float))];
+    else if (k == 1) x = static_cast<float>(static_cast<int>(rng() % 512) - 256) / 128.0f;  // texel edges
+    else if (k == 2) x = (static_cast<float>(static_cast<int>(rng() % 256)) + 0.5f) / 64.0f;  // centres
+    else x = u(rng);
+  }
+  return v;
+}
+
+/// Quads with a random footprint per quad (mixed LODs within a batch).
+void quad_coords(std::mt19937& rng, int n, std::vector<float>& s, std::vector<float>& t) {
+  s = coords(rng, n);
+  t = coords(rng, n);
+  std::uniform_real_distribution<float> d(-6.0f, 1.0f);
+  for (int q = 0; q + 3 < n; q += 4) {
+    if (rng() % 4 == 0) continue;  // keep some wild quads
+    const float step = std::exp2(d(rng)) / 64.0f;
+    s[q + 1] = s[q] + step, t[q + 1] = t[q];
+    s[q + 2] = s[q], t[q + 2] = t[q] + step * (rng() % 2 ? 1.0f : 0.3f);
+    s[q + 3] = s[q] + step, t[q + 3] = t[q + 2];
+  }
+}
+
+void expect_same(const std::vector<float>& a, const std::vector<float>& b, const char* what) {
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i)
+    if (std::memcmp(&a[i], &b[i], 4) != 0) {
+      ADD_FAILURE() << what << ": element " << i << " fast " << a[i] << " reference " << b[i];
+      return;
+    }
+}
+
+const Filter kFilters[] = {Filter::Nearest, Filter::Linear, Filter::NearestMipmapNearest, Filter::LinearMipmapNearest,
+                           Filter::NearestMipmapLinear, Filter::LinearMipmapLinear};
+
+TEST(SamplerFast, Matches2DReferenceBitForBit) {
+  std::mt19937 rng(11);
+  // RGB8 brick map (mipmapped, 64x64), RGBA8 random 32x16 (mipmapped, non-square), RGB8 24x12
+  // (non-power-of-two: CLAMP_TO_EDGE only on the fast path).
+  std::vector<tex::Texture2D> texs;
+  texs.push_back(tex::make_normal_map(tex::brick_height_field(64), {}, tex::Format::RGB8));
+  {
+    std::vector<uint8_t> d(32 * 16 * 4);
+    for (auto& b : d) b = static_cast<uint8_t>(rng());
+    tex::Texture2D t(tex::Format::RGBA8, 32, 16, d);
+    t.generate_mipmaps();
+    texs.push_back(t);
+  }
+  {
+    std::vector<uint8_t> d(24 * 12 * 3);
+    for (auto& b : d) b = static_cast<uint8_t>(rng());
+    tex::Texture2D t(tex::Format::RGB8, 24, 12, d);
+    t.generate_mipmaps();
+    texs.push_back(t);
+  }
+  int fast_runs = 0;
+  for (const auto& texture : texs)
+    for (Filter minf : kFilters)
+      for (Filter magf : {Filter::Nearest, Filter::Linear})
+        for (Wrap ws : {Wrap::Repeat, Wrap::ClampToEdge})
+          for (Wrap wt : {Wrap::Repeat, Wrap::ClampToEdge})
+            for (Precision p : {Precision::Exact, Precision::Hardware})
+              for (int n : {16, 64, 13, 4, 7}) {
+                tex::Sampler2D smp{.texture = &texture};
+                smp.state = {.min_filter = minf, .mag_filter = magf, .wrap_s = ws, .wrap_t = wt, .precision = p};
+                smp.state.lod_bias = (rng() % 3 == 0) ? 0.75f : 0.0f;
+                fast_runs += tex::detail::fast_path_applies(smp);
+                std::vector<float> s, t;
+                quad_coords(rng, n, s, t);
+                const float lod = static_cast<float>(rng() % 9) * 0.5f - 1.0f;
+                std::vector<float> a(4 * static_cast<size_t>(n)), b(a.size());
+                tex::sample2D(smp, s.data(), t.data(), n, a.data(), lod);
+                tex::detail::sample2D_reference(smp, s.data(), t.data(), n, b.data(), lod);
+                expect_same(a, b, "sample2D");
+                if (HasFailure()) return;
+              }
+  EXPECT_GT(fast_runs, 600);  // the fast path was taken (3 textures x 6 x 2 x 4 x 2 x 5, less NPOT repeat)
+}
+
+TEST(SamplerFast, MatchesCubeReferenceBitForBit) {
+  std::mt19937 rng(5);
+  const tex::TextureCube plain = tex::make_normalization_cube(16);
+  std::array<tex::Texture2D, 6> faces;
+  for (int f = 0; f < 6; ++f) {
+    std::vector<uint8_t> d(8 * 8 * 4);
+    for (auto& b : d) b = static_cast<uint8_t>(rng());
+    faces[f] = tex::Texture2D(tex::Format::RGBA8, 8, 8, d);
+    faces[f].generate_mipmaps();
+  }
+  const tex::TextureCube mipped(faces);
+  std::uniform_real_distribution<float> u(-2.0f, 2.0f);
+  const float special[] = {0.0f, -0.0f, 1.0f, -1.0f, 1e-30f, std::numeric_limits<float>::quiet_NaN(), 1e7f, -3e-8f};
+  for (const tex::TextureCube* cube : {&plain, &mipped})
+    for (Filter minf : kFilters)
+      for (Precision p : {Precision::Exact, Precision::Hardware})
+        for (Wrap w : {Wrap::ClampToEdge, Wrap::Repeat})
+          for (int n : {16, 32, 5}) {
+            tex::SamplerCube smp{.texture = cube};
+            smp.state.min_filter = minf;
+            smp.state.precision = p;
+            smp.state.wrap_s = smp.state.wrap_t = w;
+            ASSERT_TRUE(tex::detail::fast_path_applies(smp));
+            std::vector<float> x(static_cast<size_t>(n)), y(x.size()), z(x.size());
+            for (int i = 0; i < n; ++i) {
+              x[i] = u(rng), y[i] = u(rng), z[i] = u(rng);
+              const int k = static_cast<int>(rng() % 8);
+              if (k == 0) x[i] = y[i];                              // ties
+              if (k == 1) z[i] = std::fabs(x[i]) * (rng() % 2 ? 1.0f : -1.0f);
+              if (k == 2) x[i] = special[rng() % 8], y[i] = special[rng() % 8], z[i] = special[rng() % 8];
+              if (k == 3) x[i] *= 1e-6f, y[i] *= 1e-6f, z[i] *= 1e-6f;  // near zero
+            }
+            for (int q = 0; q + 3 < n; q += 4)  // close directions in most quads: real LODs
+              if (rng() % 3)
+                for (int j = 1; j < 4; ++j)
+                  x[q + j] = x[q] + 0.01f * static_cast<float>(j), y[q + j] = y[q], z[q + j] = z[q];
+            std::vector<float> a(4 * static_cast<size_t>(n)), b(a.size());
+            tex::sampleCube(smp, x.data(), y.data(), z.data(), n, a.data(), 0.5f);
+            tex::detail::sampleCube_reference(smp, x.data(), y.data(), z.data(), n, b.data(), 0.5f);
+            expect_same(a, b, "sampleCube");
+            if (HasFailure()) return;
+          }
+}
+
+}  // namespace
