@@ -26,6 +26,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <mutex>
+#include <new>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -70,6 +71,25 @@ struct FramebufferFormat {
   bool float_color = false;  ///< also keep an RGBA32F colour buffer (unclamped program output)
 };
 
+namespace detail {
+/// Cache-line-aligned storage for the framebuffer planes. With the plane 64-byte aligned, a
+/// 64-pixel tile row owns whole cache lines (for widths that are multiples of 16), so threads
+/// rendering neighbouring tiles never write the same line (malloc's large blocks are only
+/// 16-byte aligned, which made every tile row share two lines with its neighbours).
+template <class T>
+struct CacheAlignedAllocator {
+  using value_type = T;
+  static constexpr std::align_val_t kAlign{64};
+  CacheAlignedAllocator() = default;
+  template <class U>
+  CacheAlignedAllocator(const CacheAlignedAllocator<U>&) noexcept {}  // NOLINT: rebinding
+  T* allocate(size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), kAlign)); }
+  void deallocate(T* p, size_t) noexcept { ::operator delete(p, kAlign); }
+  template <class U>
+  bool operator==(const CacheAlignedAllocator<U>&) const noexcept { return true; }
+};
+}  // namespace detail
+
 /// Rows are stored bottom-up as GL window coordinates: row 0 is y = 0, the bottom of the image.
 class Framebuffer {
  public:
@@ -91,9 +111,9 @@ class Framebuffer {
  private:
   int width_ = 0, height_ = 0;
   FramebufferFormat format_{};
-  std::vector<uint8_t> rgba8_;
-  std::vector<float> depth_;
-  std::vector<float> rgba32f_;
+  std::vector<uint8_t, detail::CacheAlignedAllocator<uint8_t>> rgba8_;
+  std::vector<float, detail::CacheAlignedAllocator<float>> depth_;
+  std::vector<float, detail::CacheAlignedAllocator<float>> rgba32f_;
 };
 
 /// Named per-pixel float buffers filled during a draw: interpolated varyings (by the fragment

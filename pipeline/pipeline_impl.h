@@ -5,6 +5,7 @@
 // raster.h consumes one tile's bin (lp_rast). Each draw completes before it returns.
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <string>
@@ -103,7 +104,15 @@ template <class VP, class FP, class L, bool kDepth, bool kDump>
 void raster_tiles(const TriangleSetup<VaryingLayout<VP, FP>::K>& su,
                   const RasterShared<VaryingLayout<VP, FP>::K>& sh, const typename FP::Uniforms& fu,
                   ThreadPool* pool, FrameStats& total) {
-  const auto& tiles = su.active_tiles();
+  const auto& active = su.active_tiles();
+  // Jobs taken at the same time (consecutive indices) get tiles S apart, never neighbours: two
+  // threads writing horizontally adjacent tiles fight over the cache lines at the tile seam
+  // (the hardware's adjacent-line prefetch included). The image does not depend on the order.
+  const size_t S = static_cast<size_t>(std::max(2, pool ? pool->threads() : 1));
+  std::vector<uint32_t> tiles;
+  tiles.reserve(active.size());
+  for (size_t s = 0; s < S; ++s)
+    for (size_t i = s; i < active.size(); i += S) tiles.push_back(active[i]);
   std::vector<FrameStats> per(tiles.size());
   auto job = [&](int j) {
     const TextureCounters before = thread_texture_counters();

@@ -3,6 +3,8 @@ add_library(cgpipe_programs STATIC
   scenes.cpp        # built-in scenes, validation, animation
   geometry.cpp      # wall, room, torus patch, sphere, OBJ meshes, per-vertex tangents (§8.4)
   render.cpp        # scene -> program pair -> cgp::Pipeline instantiation; explain
+  render_pairs_toolkit.cpp render_pairs_85.cpp  # the compiled program pairs, split so they
+  render_pairs_other.cpp render_pairs_other2.cpp  # compile in parallel (programs/render_pairs.h)
   scene_json.cpp    # JSON scene files <-> Scene
   output.cpp        # PNG/EXR framebuffer and dump writing, index page
   cmd_textures.cpp  # `cgpipe normalmap | cubemap | sample`

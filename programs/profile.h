@@ -40,7 +40,7 @@ struct ProfileOptions {
   std::vector<std::string> scenes;  ///< empty: every built-in scene with a normalization site
   int size = 1024;                  ///< framebuffer width = height
   std::vector<MethodSpec> methods;  ///< empty: default_methods()
-  int repeats = 5;                  ///< timed frames per method and thread count
+  int repeats = 3;                  ///< timed frames per method and thread count (median, min, max)
   int threads = -1;                 ///< "all threads" count; -1: every core
   std::string out_dir = "cgpipe-profile";
   bool progress = false;            ///< progress lines on stderr
