@@ -228,6 +228,10 @@ std::string Explanation::to_text() const {
   o << "buffers:\n";
   for (const auto& b : buffers) o << "  " << b << "\n";
   o << "fragment lanes: " << lanes << "\n";
+  if (!texture_units.empty()) {
+    o << "texture units:\n";
+    for (const auto& t : texture_units) o << "  " << t << "\n";
+  }
   return o.str();
 }
 
@@ -235,7 +239,8 @@ std::string Explanation::to_json() const {
   std::ostringstream o;
   o << "{\"stages\": " << json_strings(stages) << ", \"varyings\": " << json_strings(varyings)
     << ", \"interpolated_floats\": " << interpolated_floats << ", \"buffers\": " << json_strings(buffers)
-    << ", \"lanes\": \"" << json_escape(lanes) << "\", \"lane_width\": " << lane_width << "}";
+    << ", \"lanes\": \"" << json_escape(lanes) << "\", \"lane_width\": " << lane_width
+    << ", \"texture_units\": " << json_strings(texture_units) << "}";
   return o.str();
 }
 

@@ -194,6 +194,7 @@ struct Explanation {
   std::vector<std::string> buffers;         ///< "color RGBA8 400x400", "depth D32F 400x400"
   std::string lanes;                        ///< "Simd (16 lanes)" or "Scalar (4 lanes, reference)"
   int lane_width = 0;                       ///< fragments per fragment-program call
+  std::vector<std::string> texture_units;   ///< filled by the program layer: "unit 0 normalMap: …"
   std::string to_text() const;
   std::string to_json() const;
 };

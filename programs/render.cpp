@@ -19,6 +19,7 @@
 #include "programs/geometry.h"
 #include "programs/scene.h"
 #include "textures/image_io.h"
+#include "textures/normalizers.h"
 
 namespace cgprog {
 namespace {
@@ -112,9 +113,47 @@ cgp::RasterState raster_state(const Scene& s) {
   return st;
 }
 
+bool uses_mipmaps(tex::Filter f) { return f != tex::Filter::Nearest && f != tex::Filter::Linear; }
+
+/// "unit 0 normalMap: 2D brick 128² RGB8, 8 levels, linear_mipmap_linear / linear, repeat x repeat, exact,
+/// LOD per quad" — what each texture unit does, and whether it selects mip levels at all.
+std::string describe_2d(int unit, const char* name, const Texture2DSpec& t) {
+  std::string src = t.source == "brick" || t.source == "decal-checker"
+                        ? t.source + " " + std::to_string(t.size) + "x" + std::to_string(t.size)
+                        : t.source + " '" + t.path + "'";
+  const bool mips = t.mipmaps && uses_mipmaps(t.sampler.min_filter);
+  return "unit " + std::to_string(unit) + " " + name + ": 2D " + src + " " + std::string(tex::to_string(t.format)) +
+         (t.mipmaps ? ", mip chain" : ", 1 level") + ", " + std::string(tex::to_string(t.sampler.min_filter)) + " / " +
+         std::string(tex::to_string(t.sampler.mag_filter)) + ", " + std::string(tex::to_string(t.sampler.wrap_s)) +
+         " x " + std::string(tex::to_string(t.sampler.wrap_t)) + ", " +
+         std::string(tex::to_string(t.sampler.precision)) +
+         (mips ? ", LOD per quad" : ", no mip selection (one level is sampled)");
+}
+
+std::string describe_cube(int unit, const char* name, const CubeSpec& c) {
+  std::string d = "unit " + std::to_string(unit) + " " + name + ": ";
+  if (c.method != tex::NormalizeMethod::CubeMap)
+    return d + "no texture: " + std::string(tex::to_string(c.method)) +
+           (c.method == tex::NormalizeMethod::Math
+                ? " (" + std::string(tex::to_string(static_cast<tex::MathNormalize>(c.math))) + ")"
+                : "") +
+           " normalization stands in for texCUBE";
+  const bool mips = c.mipmaps && uses_mipmaps(c.sampler.min_filter);
+  return d + "cube " + std::to_string(c.size) + "x" + std::to_string(c.size) + " " +
+         std::string(tex::to_string(c.format)) + " " + std::string(tex::to_string(c.encoding)) + ", " +
+         std::string(tex::to_string(c.sampler.min_filter)) + " / " + std::string(tex::to_string(c.sampler.mag_filter)) +
+         ", " + (c.sampler.seamless ? "seamless" : "faces filtered separately") + ", " +
+         std::string(tex::to_string(c.sampler.precision)) +
+         (mips ? ", LOD per quad" : ", no mip selection") + (c.renormalize ? ", renormalized after the lookup" : "");
+}
+
 cgp::Explanation explanation(const Scene& s, const PairEntry& pair, const cgp::RasterState& st,
                              const cgp::Framebuffer& fb, cgp::LaneMode lanes) {
   cgp::Explanation e = pair.explain(st, fb, lanes);
+  e.texture_units.push_back(describe_2d(0, "normalMap", s.normal_map));
+  e.texture_units.push_back(describe_cube(1, "normalizeCube", s.normalize_cube));
+  if (pair.cube_samplers > 1) e.texture_units.push_back(describe_cube(2, "normalizeCube2", s.normalize_cube));
+  if (pair.decal && s.decal) e.texture_units.push_back(describe_2d(3, "decalMap", *s.decal));
   e.stages.insert(e.stages.begin(), "program pair " + s.vertex_program + " + " + s.fragment_program);
   if (s.draw_light_marker)
     e.stages.push_back("then the light marker: fixed-function unlit sphere (r 0.4, 12x12, colour (0.8, 0.8, 0.1))" +

@@ -103,6 +103,8 @@ struct PairEntry {
   Drawer (*prepare)(const Prepared&);
   cgp::Explanation (*explain)(const cgp::RasterState&, const cgp::Framebuffer&, cgp::LaneMode);
   std::vector<std::string> (*dump_names)();
+  int cube_samplers;  ///< samplerCUBE uniforms the fragment program reads (normalizeCube, normalizeCube2)
+  bool decal;         ///< the fragment program samples a decal map
 };
 
 struct Prepared {
@@ -139,7 +141,9 @@ PairEntry entry() {
           [](const cgp::RasterState& s, const cgp::Framebuffer& fb, cgp::LaneMode l) {
             return cgp::Pipeline<VP, FP>::explain(s, fb, l);
           },
-          &fragment_dump_names<FP>};
+          &fragment_dump_names<FP>,
+          requires(typename FP::Uniforms u) { u.normalizeCube2; } ? 2 : 1,
+          requires(typename FP::Uniforms u) { u.decalMap; }};
 }
 
 /// The pairs of each registry part, in `cgpipe scenes` order.

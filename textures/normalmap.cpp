@@ -6,6 +6,7 @@
 #include <string>
 
 #include "textures/texel_codec.h"
+#include "textures/enum_names.h"
 
 namespace tex {
 
@@ -13,20 +14,8 @@ namespace {
 constexpr std::string_view kKernelNames[] = {"forward", "central", "sobel", "scharr"};
 constexpr std::string_view kBorderNames[] = {"wrap", "clamp"};
 constexpr std::string_view kGreenNames[] = {"up", "down"};
-template <class E, size_t N>
-bool parse_in(const std::string_view (&names)[N], std::string_view s, E& e) {
-  for (size_t i = 0; i < N; ++i)
-    if (names[i] == s) {
-      e = static_cast<E>(i);
-      return true;
-    }
-  return false;
-}
-template <class E, size_t N>
-std::string_view name_of(const std::string_view (&names)[N], E e) {
-  const auto i = static_cast<size_t>(e);
-  return i < N ? names[i] : std::string_view("unknown");
-}
+using detail::name_of;
+using detail::parse_in;
 
 /// 32-bit integer hash (lowbias32 by Chris Wellons): deterministic, no global state.
 uint32_t hash32(uint32_t x) {

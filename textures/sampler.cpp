@@ -17,6 +17,7 @@
 #endif
 
 #include "pipeline/counters.h"
+#include "textures/enum_names.h"
 #include "textures/normalizers.h"
 #include "textures/normcube.h"
 #include "textures/sampler_reference.h"
@@ -1092,20 +1093,8 @@ void sampleCube_any(const SamplerCube& sampler, const float* x, const float* y, 
 // ---- names ------------------------------------------------------------------------------------
 
 namespace {
-template <class E, size_t N>
-bool parse_in(const std::string_view (&names)[N], std::string_view s, E& e) {
-  for (size_t i = 0; i < N; ++i)
-    if (names[i] == s) {
-      e = static_cast<E>(i);
-      return true;
-    }
-  return false;
-}
-template <class E, size_t N>
-std::string_view name_of(const std::string_view (&names)[N], E e) {
-  const auto i = static_cast<size_t>(e);
-  return i < N ? names[i] : std::string_view("unknown");
-}
+using detail::name_of;
+using detail::parse_in;
 constexpr std::string_view kFilterNames[] = {"nearest",
                                              "linear",
                                              "nearest_mipmap_nearest",

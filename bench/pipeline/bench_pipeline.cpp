@@ -3,6 +3,10 @@
 // depth-tested triangles. Counters: Mfrag/s (rate) and the per-stage milliseconds of FrameStats.
 #include <benchmark/benchmark.h>
 
+#include <cstdlib>
+#include <string>
+#include <vector>
+
 #include <random>
 #include <vector>
 
@@ -88,9 +92,26 @@ void BM_SmallTriangles(benchmark::State& state) {
   report(state, stats);
 }
 
+/// Thread counts to measure: CGPIPE_BENCH_THREADS="1,2,4,8,16" (default "1,2").
+std::vector<int> bench_threads() {
+  std::vector<int> out;
+  const char* env = std::getenv("CGPIPE_BENCH_THREADS");
+  std::string s = env && *env ? env : "1,2";
+  size_t pos = 0;
+  while (pos < s.size()) {
+    const size_t comma = s.find(',', pos);
+    const int t = std::atoi(s.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos).c_str());
+    if (t >= 1 && t <= 256) out.push_back(t);
+    if (comma == std::string::npos) break;
+    pos = comma + 1;
+  }
+  if (out.empty()) out = {1, 2};
+  return out;
+}
+
 void fill_args(benchmark::internal::Benchmark* b) {
   for (int size : {1024, 2048})
-    for (int threads : {1, 2})
+    for (int threads : bench_threads())
       for (int lanes : {0, 1}) b->Args({size, threads, lanes});
   b->ArgNames({"size", "threads", "simd"})->Unit(benchmark::kMillisecond)->UseRealTime();
 }

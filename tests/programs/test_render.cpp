@@ -212,6 +212,26 @@ TEST(Explain, InterpolatesOnlyWhatTheFragmentProgramReads) {
   EXPECT_FALSE(has_depth(r.explanation));
 }
 
+TEST(Explain, ListsTheTextureUnitsAndWhetherTheySelectMipLevels) {
+  const cgp::Explanation w = explain(builtin_scene("wall"));
+  ASSERT_EQ(w.texture_units.size(), 2u);  // C8E2f: normalMap + normalizeCube
+  EXPECT_NE(w.texture_units[0].find("unit 0 normalMap"), std::string::npos) << w.texture_units[0];
+  EXPECT_NE(w.texture_units[0].find("LOD per quad"), std::string::npos) << w.texture_units[0];
+  EXPECT_NE(w.texture_units[1].find("cube 32x32"), std::string::npos) << w.texture_units[1];
+  EXPECT_NE(w.texture_units[1].find("no mip selection"), std::string::npos) << w.texture_units[1];
+  const cgp::Explanation t = explain(builtin_scene("torus"));
+  ASSERT_EQ(t.texture_units.size(), 3u);  // C8E4f: normalMap, normalizeCube, normalizeCube2
+  EXPECT_NE(t.texture_units[2].find("unit 2 normalizeCube2"), std::string::npos);
+  Scene m = builtin_scene("wall");
+  m.normalize_cube.method = tex::NormalizeMethod::Math;
+  const cgp::Explanation e = explain(m);
+  EXPECT_NE(e.texture_units[1].find("no texture: math"), std::string::npos) << e.texture_units[1];
+  Scene one = builtin_scene("wall");
+  one.normal_map.sampler.min_filter = tex::Filter::Linear;  // nothing minified through mip levels
+  EXPECT_NE(explain(one).texture_units[0].find("no mip selection"), std::string::npos);
+  EXPECT_NE(explain(builtin_scene("decal-gloss")).to_text().find("unit 3 decalMap"), std::string::npos);
+}
+
 TEST(Determinism, ThreadsAndLaneModesGiveTheSameBits) {
   Scene s = builtin_scene("torus");
   uint64_t ref = 0;
