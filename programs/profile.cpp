@@ -730,10 +730,16 @@ int run_profile(const ProfileOptions& opt) {
       for (const auto& a : sr.methods[i].angular) e = std::max(e, a.mean);
       ey[i] = e;
     }
+    // "math:none" leaves the length wrong: its direction is exact, but it is no normalization, so it
+    // is drawn as the floor and kept off the front.
     std::vector<bool> pareto(n, true);
     for (size_t i = 0; i < n; ++i)
+      if (sr.methods[i].method.label == "math:none") pareto[i] = false;
+    for (size_t i = 0; i < n; ++i)
       for (size_t k = 0; k < n; ++k)
-        if (k != i && tx[k] <= tx[i] && ey[k] <= ey[i] && (tx[k] < tx[i] || ey[k] < ey[i])) pareto[i] = false;
+        if (k != i && sr.methods[k].method.label != "math:none" && tx[k] <= tx[i] && ey[k] <= ey[i] &&
+            (tx[k] < tx[i] || ey[k] < ey[i]))
+          pareto[i] = false;
     // SVG scatter: x = time (linear), y = log10 error.
     const double W = 640, H = 360, L = 60, R = 20, T = 20, B = 40;
     double xmin = INFINITY, xmax = -INFINITY, ymin = INFINITY, ymax = -INFINITY;
