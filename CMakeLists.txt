@@ -20,7 +20,27 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 include(GNUInstallDirs)
-include(cmake/cgpipe_flags.cmake)
+# Compiler flags shared by every cgpipe target, through the interface target cgpipe_flags.
+add_library(cgpipe_flags INTERFACE)
+add_library(cgpipe::flags ALIAS cgpipe_flags)
+target_compile_options(cgpipe_flags INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
+  # Bit-identical results between the scalar reference lanes and the SIMD lanes need
+  # every multiply and add rounded on its own: no fused multiply-add contraction.
+  -ffp-contract=off)
+if(CGPIPE_WERROR)
+  target_compile_options(cgpipe_flags INTERFACE -Werror)
+endif()
+if(CGPIPE_PORTABLE)
+  target_compile_options(cgpipe_flags INTERFACE -march=x86-64-v2 -mtune=generic)
+elseif(CGPIPE_NATIVE)
+  target_compile_options(cgpipe_flags INTERFACE -march=native)
+endif()
+if(CGPIPE_SANITIZE)
+  target_compile_options(cgpipe_flags INTERFACE -fsanitize=${CGPIPE_SANITIZE} -fno-omit-frame-pointer
+                         -fno-sanitize-recover=all)
+  target_link_options(cgpipe_flags INTERFACE -fsanitize=${CGPIPE_SANITIZE})
+endif()
 
 # ---- Dependencies (installed by ./install-deps.sh) ---------------------------
 find_package(Threads REQUIRED)
@@ -48,7 +68,20 @@ endif()
 # ---- Install: binary, headers and a CMake package ----------------------------
 include(CMakePackageConfigHelpers)
 install(EXPORT cgpipeTargets NAMESPACE cgpipe:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cgpipe)
-configure_package_config_file(cmake/cgpipeConfig.cmake.in
+# The package's config file: find the dependencies the static libraries need, then the targets.
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/cgpipeConfig.cmake.in [=[
+@PACKAGE_INIT@
+include(CMakeFindDependencyMacro)
+find_dependency(Threads)
+find_dependency(glm CONFIG)
+find_dependency(nlohmann_json CONFIG)
+find_dependency(CLI11 CONFIG)
+find_dependency(PkgConfig)
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+include("${CMAKE_CURRENT_LIST_DIR}/cgpipeTargets.cmake")
+check_required_components(cgpipe)
+]=])
+configure_package_config_file(${CMAKE_CURRENT_BINARY_DIR}/cgpipeConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/cgpipeConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cgpipe)
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/cgpipeConfigVersion.cmake

@@ -3,6 +3,7 @@ add_library(cgpipe_pipeline STATIC
   framebuffer.cpp
 )
 add_library(cgpipe::pipeline ALIAS cgpipe_pipeline)
+set_target_properties(cgpipe_pipeline PROPERTIES EXPORT_NAME pipeline)  # cgpipe::pipeline after find_package(cgpipe)
 target_include_directories(cgpipe_pipeline PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/cgpipe>)

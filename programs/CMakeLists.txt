@@ -11,6 +11,7 @@ add_library(cgpipe_programs STATIC
   profile.cpp       # `cgpipe profile`: cube map vs math normalize, error against run time
 )
 add_library(cgpipe::programs ALIAS cgpipe_programs)
+set_target_properties(cgpipe_programs PROPERTIES EXPORT_NAME programs)  # cgpipe::programs after find_package(cgpipe)
 target_include_directories(cgpipe_programs PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/cgpipe>)

@@ -9,6 +9,7 @@ add_library(cgpipe_textures STATIC
   normalizers.cpp   # math stand-ins for the cube map (normalization profiler)
 )
 add_library(cgpipe::textures ALIAS cgpipe_textures)
+set_target_properties(cgpipe_textures PROPERTIES EXPORT_NAME textures)  # cgpipe::textures after find_package(cgpipe)
 target_include_directories(cgpipe_textures PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/cgpipe>)
