@@ -602,8 +602,10 @@ class TileRaster {
 #endif
   }
 
-  /// Shade the batched quads and write their live pixels.
-  void flush() {
+  /// Shade the batched quads and write their live pixels. flatten: the fragment program and every
+  /// Cg helper it calls are inlined into the batch loop (GCC 12 otherwise leaves expand, saturate
+  /// and the fixed_size simd operators out of line).
+  [[gnu::flatten]] void flush() {
     if (nq_ == 0) return;
     if constexpr (Q > 1) {
       for (int q = nq_; q < Q; ++q) {  // pad with copies of quad 0 (never written)

@@ -10,6 +10,7 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <experimental/simd>
 #include <type_traits>
 
 #if defined(__AVX2__) || defined(__AVX512F__)
@@ -578,69 +579,84 @@ void fill_constant(float* out, int n, float r, float g, float b, float a) {
 // ---- fast path --------------------------------------------------------------------------------
 //
 // RGB8 / RGBA8 (no sRGB), REPEAT on power-of-two sizes or CLAMP_TO_EDGE, non-seamless cubes: 16
-// lanes at a time in loops the compiler vectorises (texels from Texture2D::packed(), one uint32
-// per texel, so a texel fetch is one gather). Every lane performs the float operations of the
-// scalar path above, in the same order (-ffp-contract=off), so the bits are the same:
+// lanes at a time as std::experimental::simd vectors (one AVX-512 register, two AVX2 or four SSE
+// registers), texels from Texture2D::packed() (one uint32 per texel, so a texel fetch is one
+// gather) and level sizes from packed_levels() (built with the texture, not per call). Every lane
+// performs the float operations of the scalar path above, in the same order (-ffp-contract=off),
+// so the bits are the same:
 //   - floor / multiply / subtract of the coordinates as linear_axis and nearest_axis;
 //   - wrapping done on the integer-valued float floor(u): REPEAT (size 2^k) as
 //     fl − size · floor(fl · 2^−k), exact and equal to the int64 (k & (size − 1)), also when the
 //     to_index clamp at ±4e18 applies (both give 0 there); CLAMP_TO_EDGE as clamp(fl, 0, size − 1);
 //   - byte / 255.0f is the kUnorm8 table's value (the table is that division);
-//   - the level choice is choose_levels itself, per lane.
+//   - the level choice is choose_levels itself, once per quad.
+namespace stdx = std::experimental;
 constexpr int kW = 16;
+using vf = stdx::fixed_size_simd<float, kW>;
+using vi = stdx::fixed_size_simd<int32_t, kW>;
+using vu = stdx::fixed_size_simd<uint32_t, kW>;
 
-struct FastTable {
-  int32_t off[6 * kMaxLevels] = {}, w[6 * kMaxLevels] = {}, h[6 * kMaxLevels] = {};
-  float fw[6 * kMaxLevels] = {}, fh[6 * kMaxLevels] = {}, iw[6 * kMaxLevels] = {}, ih[6 * kMaxLevels] = {};
-  void set(int slot, int64_t offset, int width, int height) {
-    off[slot] = static_cast<int32_t>(offset);
-    w[slot] = width;
-    h[slot] = height;
-    fw[slot] = static_cast<float>(width);
-    fh[slot] = static_cast<float>(height);
-    iw[slot] = 1.0f / fw[slot];  // exact: used only for power-of-two sizes
-    ih[slot] = 1.0f / fh[slot];
-  }
-};
+CGT_INLINE vf vload(const float* p) { return vf(p, stdx::element_aligned); }
 
-CGT_INLINE float fsanitize(float c) {
-  // NaN -> 0 tested on the bits (a branch-free select the compiler vectorises), then std::clamp's
-  // comparisons as std::max / std::min.
-  const uint32_t bits = std::bit_cast<uint32_t>(c) & 0x7fffffffu;
-  c = std::bit_cast<float>(bits > 0x7f800000u ? 0u : std::bit_cast<uint32_t>(c));
-  return std::min(std::max(c, -1e30f), 1e30f);
+/// floor on 16 lanes. With AVX-512 through the masked roundscale (stdx::floor's unmasked one
+/// trips GCC 12's -Wuninitialized inside the intrinsic header).
+CGT_INLINE vf vfloor(vf x) {
+#if defined(__AVX512F__)
+  alignas(64) float a[kW];
+  x.copy_to(a, stdx::vector_aligned);
+  _mm512_store_ps(a, _mm512_mask_roundscale_ps(_mm512_setzero_ps(), 0xFFFF, _mm512_load_ps(a),
+                                               _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC));
+  return vf(a, stdx::vector_aligned);
+#else
+  return stdx::floor(x);
+#endif
+}
+
+/// sqrt on 16 lanes (correctly rounded, as std::sqrt); with AVX-512 through the zero-masked form
+/// for the reason vfloor gives (GCC PR105593).
+CGT_INLINE vf vsqrt(vf x) {
+#if defined(__AVX512F__)
+  alignas(64) float a[kW];
+  x.copy_to(a, stdx::vector_aligned);
+  _mm512_store_ps(a, _mm512_maskz_sqrt_ps(static_cast<__mmask16>(0xFFFF), _mm512_load_ps(a)));
+  return vf(a, stdx::vector_aligned);
+#else
+  return stdx::sqrt(x);
+#endif
+}
+
+/// sanitize() on 16 lanes: NaN -> 0, then clamp to ±1e30.
+CGT_INLINE vf vsanitize(vf c) {
+  where(!(c == c), c) = 0.0f;
+  where(c < -1e30f, c) = -1e30f;
+  where(c > 1e30f, c) = 1e30f;
+  return c;
 }
 
 /// One wrapped index from an integer-valued float.
 template <Wrap W>
-CGT_INLINE int32_t fwrap(float fl, float fsz, float inv) {
+CGT_INLINE vi vwrap(vf fl, vf fsz, vf inv) {
   if constexpr (W == Wrap::Repeat) {
-    return static_cast<int32_t>(fl - fsz * std::floor(fl * inv));
+    return stdx::static_simd_cast<vi>(fl - fsz * vfloor(fl * inv));
   } else {
-    const float c = fl < 0.0f ? 0.0f : fl;
-    const float m = fsz - 1.0f;
-    return static_cast<int32_t>(c > m ? m : c);
+    vf c = fl;
+    where(fl < 0.0f, c) = 0.0f;
+    const vf m = fsz - 1.0f;
+    where(c > m, c) = m;
+    return stdx::static_simd_cast<vi>(c);
   }
 }
-/// The index after i0 = fwrap(fl): i0 + 1 wrapped.
+/// The index after i0 = vwrap(fl): i0 + 1 wrapped.
 template <Wrap W>
-CGT_INLINE int32_t fwrap_next(float fl, int32_t i0, int32_t size, float fsz) {
+CGT_INLINE vi vwrap_next(vf fl, vi i0, vi size, vf fsz) {
   if constexpr (W == Wrap::Repeat) {
     (void)fl, (void)fsz;
     return (i0 + 1) & (size - 1);
   } else {
     (void)i0, (void)size;
-    const float f1 = fl + 1.0f;
-    const float c = f1 < 0.0f ? 0.0f : f1;
-    const float m = fsz - 1.0f;
-    return static_cast<int32_t>(c > m ? m : c);
+    return vwrap<W>(fl + 1.0f, fsz, fsz);
   }
 }
-
-CGT_INLINE uint32_t byte_of(uint32_t p, int c) { return (p >> (8 * c)) & 255u; }
-CGT_INLINE float unorm8(uint32_t p, int c) { return static_cast<float>(static_cast<int32_t>(byte_of(p, c))) / 255.0f; }
-
-template <bool kHw> using FastAcc = std::conditional_t<kHw, uint32_t, float>;
 
 /// out[i] = base[idx[i]] for 16 lanes: one AVX-512 gather, or AVX2 two, or a scalar loop.
 CGT_INLINE void gather16(const int32_t* __restrict base, const int32_t* __restrict idx, int32_t* __restrict out) {
@@ -657,179 +673,245 @@ CGT_INLINE void gather16(const int32_t* __restrict base, const int32_t* __restri
   for (int i = 0; i < kW; ++i) out[i] = base[idx[i]];
 #endif
 }
-CGT_INLINE void gather16(const float* __restrict base, const int32_t* __restrict idx, float* __restrict out) {
-#if defined(__AVX512F__)
-  _mm512_store_ps(out, _mm512_mask_i32gather_ps(_mm512_setzero_ps(), 0xFFFF, _mm512_load_si512(idx), base, 4));
-#elif defined(__AVX2__)
-  for (int k = 0; k < kW; k += 8)
-    _mm256_store_ps(out + k, _mm256_mask_i32gather_ps(_mm256_setzero_ps(), base,
-                                                      _mm256_load_si256(reinterpret_cast<const __m256i*>(idx + k)),
-                                                      _mm256_castsi256_ps(_mm256_set1_epi32(-1)), 4));
-#else
-  for (int i = 0; i < kW; ++i) out[i] = base[idx[i]];
-#endif
+CGT_INLINE vi vgather(const int32_t* base, vi idx) {
+  alignas(64) int32_t i[kW], o[kW];
+  idx.copy_to(i, stdx::vector_aligned);
+  gather16(base, i, o);
+  return vi(o, stdx::vector_aligned);
+}
+CGT_INLINE vf vgather(const float* base, vi idx) {
+  alignas(64) int32_t i[kW];
+  alignas(64) float o[kW];
+  idx.copy_to(i, stdx::vector_aligned);
+  gather16(reinterpret_cast<const int32_t*>(base), i, reinterpret_cast<int32_t*>(o));
+  return vf(o, stdx::vector_aligned);
 }
 
-/// One level per lane (slot[i]), LINEAR or NEAREST for all 16 lanes. r[c][i].
-template <int NC, bool kHw, Wrap WS, Wrap WT, bool kLin>
-void fast_pass(const uint32_t* __restrict tx, const FastTable& T, const int32_t* __restrict slot,
-               const float* __restrict s, const float* __restrict t, FastAcc<kHw> (*__restrict r)[kW]) {
-  alignas(64) int32_t w[kW], h[kW], off[kW];
-  alignas(64) float fw[kW], fh[kW], iw[kW], ih[kW];
-  gather16(T.w, slot, w);
-  gather16(T.h, slot, h);
-  gather16(T.off, slot, off);
-  gather16(T.fw, slot, fw);
-  gather16(T.fh, slot, fh);
-  gather16(T.iw, slot, iw);
-  gather16(T.ih, slot, ih);
-  const auto* tex = reinterpret_cast<const int32_t*>(tx);
-  if constexpr (kLin) {
-    alignas(64) int32_t i00[kW], i10[kW], i01[kW], i11[kW];
-    alignas(64) float fa[kW], fb[kW];
-    for (int i = 0; i < kW; ++i) {
-      const float u = fsanitize(s[i]) * fw[i] - 0.5f, v = fsanitize(t[i]) * fh[i] - 0.5f;
-      const float fu = std::floor(u), fv = std::floor(v);
-      fa[i] = u - fu;
-      fb[i] = v - fv;
-      const int32_t x0 = fwrap<WS>(fu, fw[i], iw[i]), y0 = fwrap<WT>(fv, fh[i], ih[i]);
-      const int32_t x1 = fwrap_next<WS>(fu, x0, w[i], fw[i]), y1 = fwrap_next<WT>(fv, y0, h[i], fh[i]);
-      i00[i] = off[i] + y0 * w[i] + x0;
-      i10[i] = off[i] + y0 * w[i] + x1;
-      i01[i] = off[i] + y1 * w[i] + x0;
-      i11[i] = off[i] + y1 * w[i] + x1;
+/// Channel c of packed texels (r | g << 8 | b << 16 | a << 24) as its byte, and as byte / 255.0f.
+CGT_INLINE vi vbyte(vi p, int c) { return (p >> (8 * c)) & 255; }
+CGT_INLINE vf vunorm8(vi p, int c) { return stdx::static_simd_cast<vf>(vbyte(p, c)) / 255.0f; }
+
+/// One level slot per lane: the level's size and offset. Broadcast when every lane has the same
+/// slot (a 2D texture's usual case: one level for the 4 quads of a batch); when only the level is
+/// the same (a cube's usual case: lanes on different faces of one size) only the offset is
+/// gathered; everything is gathered otherwise.
+struct SlotInfo {
+  vi off, w, h;
+  vf fw, fh, iw, ih;
+  SlotInfo(const PackedLevels& T, const int32_t* slot, bool uniform_slot, bool uniform_size) {
+    const int k = slot[0];
+    if (uniform_slot) {
+      off = T.off[k];
+    } else {
+      off = vgather(T.off, vi(slot, stdx::vector_aligned));
     }
-    alignas(64) int32_t q00[kW], q10[kW], q01[kW], q11[kW];
-    gather16(tex, i00, q00);
-    gather16(tex, i10, q10);
-    gather16(tex, i01, q01);
-    gather16(tex, i11, q11);
-    for (int i = 0; i < kW; ++i) {
-      const float a = fa[i], b = fb[i];
-      const auto p00 = static_cast<uint32_t>(q00[i]), p10 = static_cast<uint32_t>(q10[i]);
-      const auto p01 = static_cast<uint32_t>(q01[i]), p11 = static_cast<uint32_t>(q11[i]);
-      if constexpr (kHw) {
-        const uint32_t a1 = static_cast<uint32_t>(static_cast<int32_t>(a * 256.0f + 0.5f));
-        const uint32_t b1 = static_cast<uint32_t>(static_cast<int32_t>(b * 256.0f + 0.5f));
-        const uint32_t a0 = 256 - a1, b0 = 256 - b1;
-        for (int c = 0; c < NC; ++c) {
-          const uint32_t lo = byte_of(p00, c) * a0 + byte_of(p10, c) * a1;
-          const uint32_t hi = byte_of(p01, c) * a0 + byte_of(p11, c) * a1;
-          r[c][i] = lo * b0 + hi * b1;
-        }
-      } else {
-        const float w00 = (1.0f - a) * (1.0f - b), w10 = a * (1.0f - b), w01 = (1.0f - a) * b, w11 = a * b;
-        for (int c = 0; c < NC; ++c)
-          r[c][i] = w00 * unorm8(p00, c) + w10 * unorm8(p10, c) + w01 * unorm8(p01, c) + w11 * unorm8(p11, c);
+    if (uniform_size) {
+      w = T.w[k], h = T.h[k];
+      fw = T.fw[k], fh = T.fh[k], iw = T.iw[k], ih = T.ih[k];
+    } else {
+      const vi sl(slot, stdx::vector_aligned);
+      w = vgather(T.w, sl), h = vgather(T.h, sl);
+      fw = vgather(T.fw, sl), fh = vgather(T.fh, sl), iw = vgather(T.iw, sl), ih = vgather(T.ih, sl);
+    }
+  }
+};
+
+/// Per-level accumulator: float values (Exact) or 8.16 fixed-point codes (Hardware).
+template <bool kHw> using FastAcc = std::conditional_t<kHw, vu, vf>;
+
+/// One level per lane, LINEAR or NEAREST for all 16 lanes; r[c] for c < NC.
+template <int NC, bool kHw, Wrap WS, Wrap WT, bool kLin>
+CGT_INLINE void fast_pass(const int32_t* tex, const SlotInfo& L, vf s, vf t, FastAcc<kHw> (&r)[4]) {
+  s = vsanitize(s);
+  t = vsanitize(t);
+  if constexpr (kLin) {
+    const vf u = s * L.fw - 0.5f, v = t * L.fh - 0.5f;
+    const vf fu = vfloor(u), fv = vfloor(v);
+    const vf a = u - fu, b = v - fv;
+    const vi x0 = vwrap<WS>(fu, L.fw, L.iw), y0 = vwrap<WT>(fv, L.fh, L.ih);
+    const vi x1 = vwrap_next<WS>(fu, x0, L.w, L.fw), y1 = vwrap_next<WT>(fv, y0, L.h, L.fh);
+    const vi row0 = L.off + y0 * L.w, row1 = L.off + y1 * L.w;
+    const vi p00 = vgather(tex, row0 + x0), p10 = vgather(tex, row0 + x1);
+    const vi p01 = vgather(tex, row1 + x0), p11 = vgather(tex, row1 + x1);
+    if constexpr (kHw) {
+      const vu a1 = stdx::static_simd_cast<vu>(stdx::static_simd_cast<vi>(a * 256.0f + 0.5f));
+      const vu b1 = stdx::static_simd_cast<vu>(stdx::static_simd_cast<vi>(b * 256.0f + 0.5f));
+      const vu a0 = 256u - a1, b0 = 256u - b1;
+      for (int c = 0; c < NC; ++c) {
+        const vu lo = stdx::static_simd_cast<vu>(vbyte(p00, c)) * a0 + stdx::static_simd_cast<vu>(vbyte(p10, c)) * a1;
+        const vu hi = stdx::static_simd_cast<vu>(vbyte(p01, c)) * a0 + stdx::static_simd_cast<vu>(vbyte(p11, c)) * a1;
+        r[c] = lo * b0 + hi * b1;
       }
+    } else {
+      const vf w00 = (1.0f - a) * (1.0f - b), w10 = a * (1.0f - b), w01 = (1.0f - a) * b, w11 = a * b;
+      for (int c = 0; c < NC; ++c)
+        r[c] = w00 * vunorm8(p00, c) + w10 * vunorm8(p10, c) + w01 * vunorm8(p01, c) + w11 * vunorm8(p11, c);
     }
   } else {
-    alignas(64) int32_t idx[kW], q[kW];
-    for (int i = 0; i < kW; ++i) {
-      const int32_t x = fwrap<WS>(std::floor(fsanitize(s[i]) * fw[i]), fw[i], iw[i]);
-      const int32_t y = fwrap<WT>(std::floor(fsanitize(t[i]) * fh[i]), fh[i], ih[i]);
-      idx[i] = off[i] + y * w[i] + x;
-    }
-    gather16(tex, idx, q);
-    for (int i = 0; i < kW; ++i) {
-      const auto p = static_cast<uint32_t>(q[i]);
-      for (int c = 0; c < NC; ++c) {
-        if constexpr (kHw) r[c][i] = byte_of(p, c) << 16;
-        else r[c][i] = unorm8(p, c);
-      }
+    const vi x = vwrap<WS>(vfloor(s * L.fw), L.fw, L.iw);
+    const vi y = vwrap<WT>(vfloor(t * L.fh), L.fh, L.ih);
+    const vi p = vgather(tex, L.off + y * L.w + x);
+    for (int c = 0; c < NC; ++c) {
+      if constexpr (kHw) r[c] = stdx::static_simd_cast<vu>(vbyte(p, c)) << 16;
+      else r[c] = vunorm8(p, c);
     }
   }
 }
 
 /// What each of 16 lanes samples (from choose_levels), and the texel count.
 struct FastLanes {
-  alignas(64) float s[kW], t[kW], frac[kW];
+  alignas(64) float s[kW], t[kW], frac[kW], lin[kW], two[kW];
   alignas(64) int32_t slot1[kW], slot2[kW];
-  bool lin[kW], two[kW];
   bool any_lin = false, any_near = false, any_two = false;
+  bool uniform_slot1 = true, uniform_slot2 = true;  ///< every lane samples the same slot
+  bool uniform_level1 = true, uniform_level2 = true;  ///< every lane samples the same level
 
-  /// Lane i (< m) samples slot base + d (2D: base 0; cube: face * kMaxLevels).
+  /// Lane i (< m) samples slot slot_base[i] + level (2D: base 0; cube: face * kMaxLevels). Lanes
+  /// of a quad share their lambda, so choose_levels runs once per run of equal lambdas, and once
+  /// per call when there is no level of detail (lam == nullptr: lambda 0 for every lane).
   void choose(const SamplerState& st, const float* lam, const int32_t* slot_base, int q, int m, uint64_t& texels) {
-    any_lin = any_near = any_two = false;
-    LevelChoice c;
-    for (int i = 0; i < m; ++i) {
-      if (i == 0 || !(lam[i] == lam[i - 1])) c = choose_levels(st, lam[i], q);
-      slot1[i] = slot_base[i] + c.d1;
-      slot2[i] = slot_base[i] + (c.two ? c.d2 : c.d1);
-      frac[i] = c.frac;
-      lin[i] = c.linear;
-      two[i] = c.two;
-      any_lin |= c.linear;
-      any_near |= !c.linear;
-      any_two |= c.two;
-      texels += (c.linear ? 4u : 1u) * (c.two ? 2u : 1u);
+    for (int i = m; i < kW; ++i) s[i] = t[i] = 0.0f;  // padding lanes: as lane 0, coordinate 0
+    if (lam == nullptr) {
+      const LevelChoice c = choose_levels(st, 0.0f, q);
+      std::fill(frac, frac + kW, c.frac);
+      std::fill(lin, lin + kW, c.linear ? 1.0f : 0.0f);
+      std::fill(two, two + kW, c.two ? 1.0f : 0.0f);
+      const int d2 = c.two ? c.d2 : c.d1;
+      for (int i = 0; i < kW; ++i) {
+        const int32_t b = i < m ? slot_base[i] : slot_base[0];
+        slot1[i] = b + c.d1;
+        slot2[i] = b + d2;
+      }
+      any_lin = c.linear, any_near = !c.linear, any_two = c.two;
+      uniform_level1 = uniform_level2 = true;
+      texels += static_cast<uint64_t>(m) * (c.linear ? 4u : 1u) * (c.two ? 2u : 1u);
+    } else {
+      any_lin = any_near = any_two = false;
+      uniform_level1 = uniform_level2 = true;
+      LevelChoice c, first;
+      for (int i = 0; i < m; ++i) {
+        if (i == 0 || !(lam[i] == lam[i - 1])) {
+          c = choose_levels(st, lam[i], q);
+          if (i == 0) first = c;
+          any_lin |= c.linear;
+          any_near |= !c.linear;
+          any_two |= c.two;
+          uniform_level1 = uniform_level1 && c.d1 == first.d1;
+          uniform_level2 = uniform_level2 && (c.two ? c.d2 : c.d1) == (first.two ? first.d2 : first.d1);
+        }
+        slot1[i] = slot_base[i] + c.d1;
+        slot2[i] = slot_base[i] + (c.two ? c.d2 : c.d1);
+        frac[i] = c.frac;
+        lin[i] = c.linear ? 1.0f : 0.0f;
+        two[i] = c.two ? 1.0f : 0.0f;
+        texels += (c.linear ? 4u : 1u) * (c.two ? 2u : 1u);
+      }
+      for (int i = m; i < kW; ++i) {
+        frac[i] = frac[0], lin[i] = lin[0], two[i] = two[0];
+        slot1[i] = slot1[0], slot2[i] = slot2[0];
+      }
     }
-    for (int i = m; i < kW; ++i) {  // padding lanes: level 0 (or the face's), coordinate 0
-      s[i] = t[i] = frac[i] = 0.0f;
-      slot1[i] = slot2[i] = slot_base[0];
-      lin[i] = lin[0];
-      two[i] = false;
+    uniform_slot1 = uniform_slot2 = true;
+    for (int i = 1; i < kW; ++i) {
+      uniform_slot1 = uniform_slot1 && slot1[i] == slot1[0];
+      uniform_slot2 = uniform_slot2 && slot2[i] == slot2[0];
     }
   }
 };
 
 template <int NC, bool kHw, Wrap WS, Wrap WT>
-void fast_level(const uint32_t* tx, const FastTable& T, const FastLanes& L, const int32_t* slot,
-                FastAcc<kHw> (*r)[kW]) {
+CGT_INLINE void fast_level(const int32_t* tex, const PackedLevels& T, const FastLanes& L, const int32_t* slot,
+                           bool uniform_slot, bool uniform_size, FastAcc<kHw> (&r)[4]) {
+  const SlotInfo info(T, slot, uniform_slot, uniform_size);
+  const vf s = vf(L.s, stdx::vector_aligned), t = vf(L.t, stdx::vector_aligned);
   if (!L.any_near) {
-    fast_pass<NC, kHw, WS, WT, true>(tx, T, slot, L.s, L.t, r);
+    fast_pass<NC, kHw, WS, WT, true>(tex, info, s, t, r);
   } else if (!L.any_lin) {
-    fast_pass<NC, kHw, WS, WT, false>(tx, T, slot, L.s, L.t, r);
+    fast_pass<NC, kHw, WS, WT, false>(tex, info, s, t, r);
   } else {
-    alignas(64) FastAcc<kHw> r2[4][kW];
-    fast_pass<NC, kHw, WS, WT, true>(tx, T, slot, L.s, L.t, r);
-    fast_pass<NC, kHw, WS, WT, false>(tx, T, slot, L.s, L.t, r2);
-    for (int c = 0; c < NC; ++c)
-      for (int i = 0; i < kW; ++i) r[c][i] = L.lin[i] ? r[c][i] : r2[c][i];
+    FastAcc<kHw> r2[4];
+    fast_pass<NC, kHw, WS, WT, true>(tex, info, s, t, r);
+    fast_pass<NC, kHw, WS, WT, false>(tex, info, s, t, r2);
+    const auto near = vf(L.lin, stdx::vector_aligned) == 0.0f;
+    for (int c = 0; c < NC; ++c) {
+      if constexpr (kHw) {
+        alignas(64) uint32_t a[kW], b[kW];
+        r[c].copy_to(a, stdx::vector_aligned);
+        r2[c].copy_to(b, stdx::vector_aligned);
+        for (int i = 0; i < kW; ++i) a[i] = L.lin[i] != 0.0f ? a[i] : b[i];
+        r[c] = vu(a, stdx::vector_aligned);
+      } else {
+        where(near, r[c]) = r2[c];
+      }
+    }
   }
 }
 
-/// Sample the 16 lanes of L and write lanes 0 … m−1 to out[c * n + base + i].
-template <int NC, bool kHw, Wrap WS, Wrap WT>
-void fast_chunk(const uint32_t* tx, const FastTable& T, const FastLanes& L, float* out, int n, int base, int m) {
-  alignas(64) FastAcc<kHw> A[4][kW], B[4][kW];
-  alignas(64) float res[4][kW];
-  fast_level<NC, kHw, WS, WT>(tx, T, L, L.slot1, A);
-  if (L.any_two) {
-    fast_level<NC, kHw, WS, WT>(tx, T, L, L.slot2, B);
-    for (int c = 0; c < NC; ++c)
-      for (int i = 0; i < kW; ++i) {
-        if constexpr (kHw) {
-          const uint32_t f1 = static_cast<uint32_t>(static_cast<int32_t>(L.frac[i] * 256.0f + 0.5f)), f0 = 256 - f1;
-          const float both = static_cast<float>(static_cast<double>(A[c][i] * f0 + B[c][i] * f1) / (255.0 * 16777216.0));
-          const float one = static_cast<float>(static_cast<double>(A[c][i]) / (255.0 * 65536.0));
-          res[c][i] = L.two[i] ? both : one;
-        } else {
-          const float f = L.frac[i];
-          const float both = (1.0f - f) * A[c][i] + f * B[c][i];
-          res[c][i] = L.two[i] ? both : A[c][i];
-        }
-      }
+/// Store lanes 0 … m−1 of v at p.
+CGT_INLINE void store_lanes(vf v, float* p, int m) {
+  if (m == kW) {
+    v.copy_to(p, stdx::element_aligned);
   } else {
-    for (int c = 0; c < NC; ++c)
-      for (int i = 0; i < kW; ++i) {
-        if constexpr (kHw) res[c][i] = static_cast<float>(static_cast<double>(A[c][i]) / (255.0 * 65536.0));
-        else res[c][i] = A[c][i];
-      }
+    alignas(64) float tmp[kW];
+    v.copy_to(tmp, stdx::vector_aligned);
+    std::memcpy(p, tmp, sizeof(float) * static_cast<size_t>(m));
   }
-  for (int c = 0; c < NC; ++c) std::memcpy(out + c * n + base, res[c], sizeof(float) * static_cast<size_t>(m));
+}
+
+/// Hardware codes to float: code / scale through double, as the scalar path (a plain loop: the
+/// simd double conversions trip GCC 12's -Wuninitialized inside the intrinsic headers).
+CGT_INLINE vf hw_to_float(vu a, double scale) {
+  alignas(64) uint32_t v[kW];
+  alignas(64) float r[kW];
+  a.copy_to(v, stdx::vector_aligned);
+  for (int i = 0; i < kW; ++i) r[i] = static_cast<float>(static_cast<double>(v[i]) / scale);
+  return vf(r, stdx::vector_aligned);
+}
+/// One level's codes (8.16 fixed point) to float.
+CGT_INLINE vf hw_one(vu a) { return hw_to_float(a, 255.0 * 65536.0); }
+
+/// Sample the 16 lanes of L and write lanes 0 … m−1 to out[c * n + base + i].
+// flatten: GCC 12 leaves the fixed_size simd operators' internal lambdas out of line otherwise.
+#define CGT_FLATTEN [[gnu::flatten]]
+
+template <int NC, bool kHw, Wrap WS, Wrap WT>
+CGT_FLATTEN void fast_chunk(const int32_t* tex, const PackedLevels& T, const FastLanes& L, bool same_size_slots, float* out,
+                int n, int base, int m) {
+  FastAcc<kHw> A[4], B[4];
+  vf res[4];
+  fast_level<NC, kHw, WS, WT>(tex, T, L, L.slot1, L.uniform_slot1, L.uniform_slot1 || (same_size_slots && L.uniform_level1), A);
+  if (L.any_two) {
+    fast_level<NC, kHw, WS, WT>(tex, T, L, L.slot2, L.uniform_slot2, L.uniform_slot2 || (same_size_slots && L.uniform_level2), B);
+    const vf f = vf(L.frac, stdx::vector_aligned);
+    const auto one_level = vf(L.two, stdx::vector_aligned) == 0.0f;
+    for (int c = 0; c < NC; ++c) {
+      if constexpr (kHw) {
+        const vu f1 = stdx::static_simd_cast<vu>(stdx::static_simd_cast<vi>(f * 256.0f + 0.5f)), f0 = 256u - f1;
+        res[c] = hw_to_float(A[c] * f0 + B[c] * f1, 255.0 * 16777216.0);
+        where(one_level, res[c]) = hw_one(A[c]);
+      } else {
+        res[c] = (1.0f - f) * A[c] + f * B[c];
+        where(one_level, res[c]) = A[c];
+      }
+    }
+  } else {
+    for (int c = 0; c < NC; ++c) {
+      if constexpr (kHw) res[c] = hw_one(A[c]);
+      else res[c] = A[c];
+    }
+  }
+  for (int c = 0; c < NC; ++c) store_lanes(res[c], out + c * n + base, m);
   if constexpr (NC == 3) std::fill(out + 3 * n + base, out + 3 * n + base + m, 1.0f);
 }
 
 template <int NC, bool kHw, Wrap WS, Wrap WT>
 void sample2D_fast(const Texture2D& tex, const SamplerState& st, const float* s, const float* t, int n, float* out,
                    float lod, uint64_t& texels) {
-  FastTable T;
+  const PackedLevels& T = tex.packed_levels();
   const int nl = std::min(tex.levels(), kMaxLevels);
-  for (int l = 0; l < nl; ++l) T.set(l, tex.packed_offset(l), tex.width(l), tex.height(l));
   const int q = nl - 1;
   const bool lod_needed = needs_lod(st, nl);
-  const uint32_t* tx = tex.packed().data();
+  const auto* tx = reinterpret_cast<const int32_t*>(tex.packed().data());
   alignas(64) float lam[kW];
   alignas(64) const int32_t zero[kW] = {};
   FastLanes L;
@@ -838,48 +920,73 @@ void sample2D_fast(const Texture2D& tex, const SamplerState& st, const float* s,
     if (lod_needed) {
       if (n % 4 == 0) lane_lambdas(s + base, t + base, m, T.fw[0], T.fh[0], lod, st.lod_bias, lam);
       else std::fill(lam, lam + m, lod + st.lod_bias);
-    } else {
-      std::fill(lam, lam + m, 0.0f);
     }
     std::memcpy(L.s, s + base, sizeof(float) * static_cast<size_t>(m));
     std::memcpy(L.t, t + base, sizeof(float) * static_cast<size_t>(m));
-    L.choose(st, lam, zero, q, m, texels);
-    fast_chunk<NC, kHw, WS, WT>(tx, T, L, out, n, base, m);
+    L.choose(st, lod_needed ? lam : nullptr, zero, q, m, texels);
+    fast_chunk<NC, kHw, WS, WT>(tx, T, L, false, out, n, base, m);
   }
 }
 
+/// select_face on 16 lanes: the same comparisons and operations per lane, without branches.
+/// face_base[i] = face * kMaxLevels; s, t the face coordinates.
+CGT_INLINE void vselect_face(vf x, vf y, vf z, int32_t* face_base, float* s, float* t) {
+  const auto nan = !(x == x) || !(y == y) || !(z == z);
+  const vf ax = stdx::abs(x), ay = stdx::abs(y), az = stdx::abs(z);
+  const auto zs = az >= ax && az >= ay;
+  const auto ys = !zs && ay >= ax;
+  const auto xs = !zs && !ys;
+  // X faces (the default), then Y, then Z overwrite.
+  vf face = 1.0f, ma = ax, sc = z, tc = -y;
+  where(xs && x >= 0.0f, face) = 0.0f;
+  where(xs && x >= 0.0f, sc) = -z;
+  where(ys, face) = 3.0f;
+  where(ys && y >= 0.0f, face) = 2.0f;
+  where(ys, ma) = ay;
+  where(ys, sc) = x;
+  where(ys, tc) = -z;
+  where(ys && y >= 0.0f, tc) = z;
+  where(zs, face) = 5.0f;
+  where(zs && z >= 0.0f, face) = 4.0f;
+  where(zs, ma) = az;
+  where(zs, sc) = -x;
+  where(zs && z >= 0.0f, sc) = x;
+  where(zs, tc) = -y;
+  vf fs = 0.5f * (sc / ma + 1.0f), ft = 0.5f * (tc / ma + 1.0f);
+  where(!(fs == fs), fs) = 0.5f;
+  where(!(ft == ft), ft) = 0.5f;
+  const auto centre = nan || ma == 0.0f;
+  where(centre, face) = 4.0f;
+  where(centre, fs) = 0.5f;
+  where(centre, ft) = 0.5f;
+  (stdx::static_simd_cast<vi>(face) * kMaxLevels).copy_to(face_base, stdx::vector_aligned);
+  fs.copy_to(s, stdx::vector_aligned);
+  ft.copy_to(t, stdx::vector_aligned);
+}
+
 template <int NC, bool kHw, Wrap WS, Wrap WT>
-void sampleCube_fast(const TextureCube& cube, const SamplerState& st, const float* x, const float* y, const float* z,
+CGT_FLATTEN void sampleCube_fast(const TextureCube& cube, const SamplerState& st, const float* x, const float* y, const float* z,
                      int n, float* out, float lod, uint64_t& texels) {
-  FastTable T;
+  const PackedLevels& T = cube.packed_levels();
   const int nl = std::min(cube.face(0).levels(), kMaxLevels);
-  for (int f = 0; f < 6; ++f)
-    for (int l = 0; l < nl; ++l)
-      T.set(f * kMaxLevels + l, cube.packed_offset(f, l), cube.face(f).width(l), cube.face(f).height(l));
   const int q = nl - 1;
   const float size = static_cast<float>(cube.size());
   const bool lod_needed = needs_lod(st, nl);
-  const uint32_t* tx = cube.packed().data();
+  const auto* tx = reinterpret_cast<const int32_t*>(cube.packed().data());
   alignas(64) float lam[kW];
   alignas(64) int32_t face_base[kW];
   FastLanes L;
   for (int base = 0; base < n; base += kW) {
     const int m = std::min(kW, n - base);
-    // select_face without branches: the same comparisons and operations per lane.
-    for (int i = 0; i < m; ++i) {
-      const float vx = x[base + i], vy = y[base + i], vz = z[base + i];
-      const bool nan = !(vx == vx) || !(vy == vy) || !(vz == vz);
-      const float ax = std::fabs(vx), ay = std::fabs(vy), az = std::fabs(vz);
-      const bool zs = az >= ax && az >= ay, ys = !zs && ay >= ax;
-      const int32_t face = zs ? (vz >= 0.0f ? 4 : 5) : ys ? (vy >= 0.0f ? 2 : 3) : (vx >= 0.0f ? 0 : 1);
-      const float ma = zs ? az : ys ? ay : ax;
-      const float sc = zs ? (vz >= 0.0f ? vx : -vx) : ys ? vx : (vx >= 0.0f ? -vz : vz);
-      const float tc = zs ? -vy : ys ? (vy >= 0.0f ? vz : -vz) : -vy;
-      const float fs = 0.5f * (sc / ma + 1.0f), ft = 0.5f * (tc / ma + 1.0f);
-      const bool centre = nan || ma == 0.0f;
-      face_base[i] = (centre ? 4 : face) * kMaxLevels;
-      L.s[i] = centre ? 0.5f : (fs == fs ? fs : 0.5f);
-      L.t[i] = centre ? 0.5f : (ft == ft ? ft : 0.5f);
+    if (m == kW) {
+      vselect_face(vload(x + base), vload(y + base), vload(z + base), face_base, L.s, L.t);
+    } else {  // padding lanes: the zero vector (the +Z centre)
+      alignas(64) float px[kW] = {}, py[kW] = {}, pz[kW] = {};
+      std::memcpy(px, x + base, sizeof(float) * static_cast<size_t>(m));
+      std::memcpy(py, y + base, sizeof(float) * static_cast<size_t>(m));
+      std::memcpy(pz, z + base, sizeof(float) * static_cast<size_t>(m));
+      vselect_face(vf(px, stdx::vector_aligned), vf(py, stdx::vector_aligned), vf(pz, stdx::vector_aligned),
+                   face_base, L.s, L.t);
     }
     if (lod_needed) {
       if (n % 4 == 0) {
@@ -896,26 +1003,18 @@ void sampleCube_fast(const TextureCube& cube, const SamplerState& st, const floa
       } else {
         std::fill(lam, lam + m, lod + st.lod_bias);
       }
-    } else {
-      std::fill(lam, lam + m, 0.0f);
     }
-    L.choose(st, lam, face_base, q, m, texels);
-    fast_chunk<NC, kHw, WS, WT>(tx, T, L, out, n, base, m);
+    L.choose(st, lod_needed ? lam : nullptr, face_base, q, m, texels);
+    fast_chunk<NC, kHw, WS, WT>(tx, T, L, true, out, n, base, m);  // a cube's faces share each level's size
   }
 }
 
-bool pow2(int v) { return (v & (v - 1)) == 0; }
-
 /// The fast path's conditions on a texture (all levels) and the sampler state.
-bool fast_ok(const Texture2D& t, const SamplerState& st) {
-  if (st.srgb || t.packed().empty()) return false;
+bool fast_ok(const std::vector<uint32_t>& packed, const PackedLevels& levels, const SamplerState& st) {
+  if (st.srgb || packed.empty()) return false;
   for (Wrap w : {st.wrap_s, st.wrap_t})
     if (w != Wrap::Repeat && w != Wrap::ClampToEdge) return false;
-  for (int l = 0; l < std::min(t.levels(), kMaxLevels); ++l) {
-    if (st.wrap_s == Wrap::Repeat && !pow2(t.width(l))) return false;
-    if (st.wrap_t == Wrap::Repeat && !pow2(t.height(l))) return false;
-  }
-  return true;
+  return levels.pow2 || (st.wrap_s != Wrap::Repeat && st.wrap_t != Wrap::Repeat);
 }
 
 template <template <int, bool, Wrap, Wrap> class Run, class... Args>
@@ -941,12 +1040,13 @@ template <int NC, bool HW, Wrap WS, Wrap WT> struct FastCube {
 };
 
 bool fast_applies_2d(const Sampler2D& sampler) {
-  return sampler.texture != nullptr && sampler.texture->levels() > 0 && fast_ok(*sampler.texture, sampler.state);
+  return sampler.texture != nullptr && sampler.texture->levels() > 0 &&
+         fast_ok(sampler.texture->packed(), sampler.texture->packed_levels(), sampler.state);
 }
 bool fast_applies_cube(const SamplerCube& sampler) {
   if (sampler.method != NormalizeMethod::CubeMap || sampler.texture == nullptr || sampler.state.seamless) return false;
-  if (sampler.texture->packed().empty() || sampler.texture->face(0).levels() == 0) return false;
-  return fast_ok(sampler.texture->face(0), sampler.state);  // faces share size and format
+  if (sampler.texture->face(0).levels() == 0) return false;
+  return fast_ok(sampler.texture->packed(), sampler.texture->packed_levels(), sampler.state);
 }
 
 }  // namespace
@@ -1003,6 +1103,38 @@ void sampleCube(const SamplerCube& sampler, const float* x, const float* y, cons
 }
 
 namespace {
+/// NormalizeMethod::Math with MathNormalize::Float, range-compressed: v * (1 / sqrt(dot(v, v))),
+/// the zero vector giving 0. 16 lanes at a time, the same operations as the scalar tail.
+void math_normalize_float(const float* x, const float* y, const float* z, int n, float* out) {
+  int i = 0;
+  for (; i + kW <= n; i += kW) {
+    const vf vx = vload(x + i), vy = vload(y + i), vz = vload(z + i);
+    const vf d = vx * vx + vy * vy + vz * vz;
+    const vf inv = 1.0f / vsqrt(d);
+    vf nx = vx * inv, ny = vy * inv, nz = vz * inv;
+    const auto zero = d == 0.0f;
+    where(zero, nx) = 0.0f;
+    where(zero, ny) = 0.0f;
+    where(zero, nz) = 0.0f;
+    (0.5f * nx + 0.5f).copy_to(out + i, stdx::element_aligned);
+    (0.5f * ny + 0.5f).copy_to(out + n + i, stdx::element_aligned);
+    (0.5f * nz + 0.5f).copy_to(out + 2 * n + i, stdx::element_aligned);
+    vf(1.0f).copy_to(out + 3 * n + i, stdx::element_aligned);
+  }
+  for (; i < n; ++i) {
+    const float d = x[i] * x[i] + y[i] * y[i] + z[i] * z[i];
+    float nx = 0.0f, ny = 0.0f, nz = 0.0f;
+    if (d != 0.0f) {
+      const float inv = 1.0f / std::sqrt(d);
+      nx = x[i] * inv, ny = y[i] * inv, nz = z[i] * inv;
+    }
+    out[i] = 0.5f * nx + 0.5f;
+    out[n + i] = 0.5f * ny + 0.5f;
+    out[2 * n + i] = 0.5f * nz + 0.5f;
+    out[3 * n + i] = 1.0f;
+  }
+}
+
 void sampleCube_any(const SamplerCube& sampler, const float* x, const float* y, const float* z, int n, float* out,
                     float lod, bool fast) {
   if (n <= 0) return;
@@ -1049,18 +1181,7 @@ void sampleCube_any(const SamplerCube& sampler, const float* x, const float* y, 
         }
         break;
       }
-      for (int i = 0; i < n; ++i) {
-        const float d = x[i] * x[i] + y[i] * y[i] + z[i] * z[i];
-        float nx = 0.0f, ny = 0.0f, nz = 0.0f;
-        if (d != 0.0f) {
-          const float inv = 1.0f / std::sqrt(d);
-          nx = x[i] * inv, ny = y[i] * inv, nz = z[i] * inv;
-        }
-        out[i] = 0.5f * nx + 0.5f;
-        out[n + i] = 0.5f * ny + 0.5f;
-        out[2 * n + i] = 0.5f * nz + 0.5f;
-        out[3 * n + i] = 1.0f;
-      }
+      math_normalize_float(x, y, z, n, out);
       break;
     case NormalizeMethod::Reference:
       for (int i = 0; i < n; ++i) {

@@ -134,9 +134,21 @@ Texture2D::Texture2D(Format format, int width, int height, std::vector<uint8_t> 
   repack();
 }
 
+void PackedLevels::set(int slot, int64_t offset, int width, int height) {
+  off[slot] = static_cast<int32_t>(offset);
+  w[slot] = width;
+  h[slot] = height;
+  fw[slot] = static_cast<float>(width);
+  fh[slot] = static_cast<float>(height);
+  iw[slot] = 1.0f / fw[slot];
+  ih[slot] = 1.0f / fh[slot];
+  pow2 = pow2 && (width & (width - 1)) == 0 && (height & (height - 1)) == 0;
+}
+
 void Texture2D::repack() {
   packed_.clear();
   packed_offset_.fill(0);
+  packed_levels_ = PackedLevels{};
   if (format_ != Format::RGB8 && format_ != Format::RGBA8) return;
   const int nl = std::min<int>(static_cast<int>(levels_.size()), static_cast<int>(packed_offset_.size()));
   int64_t total = 0;
@@ -148,6 +160,7 @@ void Texture2D::repack() {
   for (int l = 0; l < nl; ++l) {
     packed_offset_[static_cast<size_t>(l)] = off;
     const Level& lv = levels_[l];
+    packed_levels_.set(l, off, lv.width, lv.height);
     const size_t count = static_cast<size_t>(lv.width) * static_cast<size_t>(lv.height);
     const uint8_t* p = lv.data.data();
     for (size_t i = 0; i < count; ++i, p += nc) {
@@ -237,8 +250,10 @@ TextureCube::TextureCube(std::array<Texture2D, 6> faces) : faces_(std::move(face
   packed_.reserve(static_cast<size_t>(total));
   for (int f = 0; f < 6; ++f) {
     const int64_t base = static_cast<int64_t>(packed_.size());
-    for (int l = 0; l < std::min(faces_[f].levels(), 16); ++l)
+    for (int l = 0; l < std::min(faces_[f].levels(), 16); ++l) {
       packed_offset_[static_cast<size_t>(f * 16 + l)] = base + faces_[f].packed_offset(l);
+      packed_levels_.set(f * 16 + l, base + faces_[f].packed_offset(l), faces_[f].width(l), faces_[f].height(l));
+    }
     packed_.insert(packed_.end(), faces_[f].packed().begin(), faces_[f].packed().end());
   }
 }

@@ -37,6 +37,22 @@ struct Level {
   std::vector<uint8_t> data;  ///< width * height * bytes_per_texel, row 0 first (t = 0)
 };
 
+/// Internal to textures/ (the samplers' fast path): for every level slot (face * 16 + level; a 2D
+/// texture uses slots 0 … 15) where its packed() texels start and its size, as arrays a SIMD gather
+/// can index with a per-lane slot number. Built with the packed texels; all zero when those are empty.
+struct PackedLevels {
+  static constexpr int kSlots = 6 * 16;
+  alignas(64) int32_t off[kSlots] = {};
+  alignas(64) int32_t w[kSlots] = {};
+  alignas(64) int32_t h[kSlots] = {};
+  alignas(64) float fw[kSlots] = {};
+  alignas(64) float fh[kSlots] = {};
+  alignas(64) float iw[kSlots] = {};  ///< 1 / width: exact, used only for power-of-two sizes
+  alignas(64) float ih[kSlots] = {};
+  bool pow2 = true;  ///< every level's width and height is a power of two
+  void set(int slot, int64_t offset, int width, int height);
+};
+
 /// How a mip chain is made from level 0.
 enum class MipFilter : uint8_t {
   Box,              ///< average of the 2x2 (or 2x1 / 1x2 for non-square, odd sizes clamp) footprint
@@ -71,6 +87,8 @@ class Texture2D {
   /// (level l starts at packed_offset(l)); empty for other formats or above 2^31 texels in all.
   const std::vector<uint32_t>& packed() const { return packed_; }
   int64_t packed_offset(int level) const { return packed_offset_[static_cast<size_t>(level)]; }
+  /// The packed levels' offsets and sizes in slots 0 … levels() − 1 (see PackedLevels).
+  const PackedLevels& packed_levels() const { return packed_levels_; }
 
  private:
   void repack();
@@ -78,6 +96,7 @@ class Texture2D {
   std::vector<Level> levels_;
   std::vector<uint32_t> packed_;
   std::array<int64_t, 16> packed_offset_{};
+  PackedLevels packed_levels_{};
 };
 
 /// Faces in GL order: +X, −X, +Y, −Y, +Z, −Z. Every face square and of one size.
@@ -100,11 +119,14 @@ class TextureCube {
   /// at packed_offset(f, l). Empty unless every face has them and the total fits in 2^31 texels.
   const std::vector<uint32_t>& packed() const { return packed_; }
   int64_t packed_offset(int face, int level) const { return packed_offset_[static_cast<size_t>(face * 16 + level)]; }
+  /// Slot face * 16 + level of every face's levels (see PackedLevels).
+  const PackedLevels& packed_levels() const { return packed_levels_; }
 
  private:
   std::array<Texture2D, 6> faces_;
   std::vector<uint32_t> packed_;
   std::array<int64_t, 6 * 16> packed_offset_{};
+  PackedLevels packed_levels_{};
 };
 
 }  // namespace tex

@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <thread>
+#include <vector>
 
 #include "pipeline/counters.h"
 #include "textures/normalizers.h"
@@ -326,3 +329,32 @@ TEST(Names, CubeEncodingAndMethods) {
 }
 
 }  // namespace
+
+// The Math path runs 16 lanes at a time with a scalar tail: a batch gives every lane the bits a
+// one-lane call gives, zero, tiny, huge and NaN vectors included.
+TEST(NormalizeMethods, MathBatchEqualsOneLane) {
+  tex::SamplerCube s;
+  s.method = tex::NormalizeMethod::Math;
+  constexpr int n = 37;  // two SIMD batches and a tail of 5
+  std::vector<float> x(n), y(n), z(n), out(4 * n);
+  uint32_t state = 12345u;
+  auto next = [&state] {
+    state = state * 1664525u + 1013904223u;
+    return static_cast<float>(state >> 8) / 16777216.0f * 4.0f - 2.0f;
+  };
+  for (int i = 0; i < n; ++i) x[i] = next(), y[i] = next(), z[i] = next();
+  x[3] = y[3] = z[3] = 0.0f;
+  x[7] = 1e-30f, y[7] = -1e-30f;
+  x[11] = 3e38f;
+  y[19] = std::numeric_limits<float>::quiet_NaN();
+  z[33] = -0.0f;
+  tex::sampleCube(s, x.data(), y.data(), z.data(), n, out.data());
+  for (int i = 0; i < n; ++i) {
+    float one[4];
+    tex::sampleCube(s, &x[i], &y[i], &z[i], 1, one);
+    for (int c = 0; c < 4; ++c) {
+      const float a = out[c * n + i], b = one[c];
+      EXPECT_TRUE(std::memcmp(&a, &b, sizeof a) == 0) << "lane " << i << " channel " << c << ": " << a << " vs " << b;
+    }
+  }
+}
