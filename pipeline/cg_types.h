@@ -8,7 +8,7 @@
 //   - float3x3(a, b, c) has a, b, c as ROWS; mul(M, v) = (row0·v, row1·v, row2·v).
 //   - normalize(v) = v * (1 / sqrt(dot(v, v))), exactly that sequence of float operations.
 //   - dot(a, b) sums left to right: a.x*b.x + a.y*b.y + a.z*b.z (+ a.w*b.w).
-//   - saturate(x) = min(max(x, 0), 1) with Cg's max, so saturate(NaN) = 0 (documented choice: on
+//   - saturate(x) = min(max(0, x), 1) with Cg's max, so saturate(NaN) = 0 (documented choice: on
 //     the GPUs Cg targeted, saturate is a clamp that maps NaN to 0).
 #pragma once
 
@@ -126,7 +126,8 @@ template <class V> V normalize(const V& v) {
   return v * (L(1.0f) / sqrt(dot(v, v)));
 }
 
-template <class L> L saturate(const L& x) requires Lane<L> { return min(max(x, L(0.0f)), L(1.0f)); }
+// max(0, x), not max(x, 0): Cg's max keeps a NaN only in its first operand, so this maps NaN to 0.
+template <class L> L saturate(const L& x) requires Lane<L> { return min(max(L(0.0f), x), L(1.0f)); }
 template <class L> float3_t<L> saturate(const float3_t<L>& v) { return {saturate(v.x), saturate(v.y), saturate(v.z)}; }
 template <class L> float4_t<L> saturate(const float4_t<L>& v) {
   return {saturate(v.x), saturate(v.y), saturate(v.z), saturate(v.w)};

@@ -153,6 +153,7 @@ FrameStats& FrameStats::operator+=(const FrameStats& o) {
   ms_vertex += o.ms_vertex;
   ms_setup_bin += o.ms_setup_bin;
   ms_raster_shade += o.ms_raster_shade;
+  ms_caller_cpu += o.ms_caller_cpu;
   return *this;
 }
 
@@ -212,7 +213,8 @@ std::string FrameStats::to_json() const {
     << "  \"texture_calls\": " << arr(texture_calls) << ",\n"
     << "  \"texel_fetches\": " << arr(texel_fetches) << ",\n"
     << "  \"ms\": {\"vertex\": " << json_double(ms_vertex) << ", \"setup_bin\": " << json_double(ms_setup_bin)
-    << ", \"raster_shade\": " << json_double(ms_raster_shade) << "}\n"
+    << ", \"raster_shade\": " << json_double(ms_raster_shade) << ", \"caller_cpu\": " << json_double(ms_caller_cpu)
+    << "}\n"
     << "}";
   return o.str();
 }

@@ -141,7 +141,10 @@ struct FrameStats {
   uint64_t blocks4_empty = 0, blocks4_partial = 0, blocks4_full = 0;
   uint64_t quads = 0, fragments_shaded = 0, helper_lanes = 0, fragments_passed_depth = 0;
   uint64_t texture_calls[8] = {}, texel_fetches[8] = {};
-  double ms_vertex = 0, ms_setup_bin = 0, ms_raster_shade = 0;
+  double ms_vertex = 0, ms_setup_bin = 0, ms_raster_shade = 0;  ///< wall clock per stage
+  /// CPU time of the thread that called draw, over the whole draw: all of the draw's work when it
+  /// runs inline (0 or 1 threads), unaffected by time spent preempted on a shared machine.
+  double ms_caller_cpu = 0;
   std::string to_json() const;
   FrameStats& operator+=(const FrameStats& o);
 };

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdint>
 #include <string>
+#include <time.h>
 #include <vector>
 
 #include "counters.h"
@@ -99,6 +100,12 @@ inline const char* to_string(CompareFunc f) {
 inline double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
+/// CPU time of the calling thread, in milliseconds.
+inline double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
 
 template <class VP, class FP, class L, bool kDepth, bool kDump>
 void raster_tiles(const TriangleSetup<VaryingLayout<VP, FP>::K>& su,
@@ -160,6 +167,7 @@ void Pipeline<VP, FP>::draw(Framebuffer& fb, const RasterState& state, std::span
   FrameStats st;
   st.draws = 1;
 
+  const double cpu0 = detail::thread_cpu_ms();
   // Vertex fetch + vertex program (L = float, one vertex at a time): clip position + K varyings.
   auto t0 = std::chrono::steady_clock::now();
   std::vector<float> vdata(vertices.size() * S);
@@ -232,6 +240,7 @@ void Pipeline<VP, FP>::draw(Framebuffer& fb, const RasterState& state, std::span
     }
   }
   st.ms_raster_shade = detail::ms_since(t0);
+  st.ms_caller_cpu = detail::thread_cpu_ms() - cpu0;
   if (options.stats) *options.stats += st;
 }
 

@@ -256,13 +256,25 @@ class TriangleSetup {
     t.z0 = static_cast<float>(z0);
     t.dz1 = static_cast<float>(z1 - z0);
     t.dz2 = static_cast<float>(z2 - z0);
-    const double iwmax = std::max({iw[0], iw[1], iw[2]});
-    const double s0 = iw[o[0]] / iwmax, s1 = iw[o[1]] / iwmax, s2 = iw[o[2]] / iwmax;
+    // 1/w scaled so the largest is 1, each at least 2^-100 (as if the nearest vertex's w were no
+    // less than 2^-100 of the farthest one's). Below that a float weight is denormal or 0, and on the
+    // far edge (b0 = 0) the interpolation divides 0 by 0 (w -> 0+). The cap moves a covered pixel's
+    // varyings by under 2^-48 of their range (a non-zero barycentric is >= 2^-52); only projective
+    // ratios of values ~w at the near vertex (a.x / a.w there) are not resolved beyond 2^100.
+    const double iwmin = std::min({iw[0], iw[1], iw[2]});
+    const double iwmax = std::min(std::max({iw[0], iw[1], iw[2]}), iwmin * 0x1p100);
+    const double s0 = std::min(iw[o[0]] / iwmax, 1.0), s1 = std::min(iw[o[1]] / iwmax, 1.0),
+                 s2 = std::min(iw[o[2]] / iwmax, 1.0);
     t.iw0 = static_cast<float>(s0);
     t.iw1 = static_cast<float>(s1);
     t.iw2 = static_cast<float>(s2);
+    // Varyings are clamped to ±2^126 so that differences of two vertex values (d1, d2) and the
+    // partial sums of the interpolation stay finite in float (3e38 - (-3e38) would be inf).
+    constexpr double kVaryingMax = 0x1p126;
     for (int f = 0; f < K; ++f) {
-      const double a0 = v[o[0]][4 + f], a1 = v[o[1]][4 + f], a2v = v[o[2]][4 + f];
+      const double a0 = std::clamp<double>(v[o[0]][4 + f], -kVaryingMax, kVaryingMax);
+      const double a1 = std::clamp<double>(v[o[1]][4 + f], -kVaryingMax, kVaryingMax);
+      const double a2v = std::clamp<double>(v[o[2]][4 + f], -kVaryingMax, kVaryingMax);
       t.a0[f] = static_cast<float>(a0);
       t.d1[f] = static_cast<float>((a1 - a0) * s1);
       t.d2[f] = static_cast<float>((a2v - a0) * s2);

@@ -7,8 +7,11 @@ add_library(cgpipe_programs STATIC
   render_pairs_other.cpp render_pairs_other2.cpp  # compile in parallel (programs/render_pairs.h)
   scene_json.cpp    # JSON scene files <-> Scene
   output.cpp        # PNG/EXR framebuffer and dump writing, index page
+  limits.cpp        # memory estimate of a run, --max-memory
   cmd_textures.cpp  # `cgpipe normalmap | cubemap | sample`
   profile.cpp       # `cgpipe profile`: cube map vs math normalize, error against run time
+  stability.cpp     # `cgpipe stability`: the numerical stability catalogue (issue #7) and its reports
+  stability_vectors.cpp stability_surface.cpp stability_raster.cpp  # its case groups
 )
 add_library(cgpipe::programs ALIAS cgpipe_programs)
 set_target_properties(cgpipe_programs PROPERTIES EXPORT_NAME programs)  # cgpipe::programs after find_package(cgpipe)

@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstring>
@@ -11,6 +12,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "textures/image_io.h"
@@ -107,7 +109,7 @@ void run_normalmap(const NormalMapArgs& a) {
     throw CommandError(kExitUsage, cmd, "--format must be rgb8, rgb16 or rgb32f");
   const std::string ext = lower_ext(a.out);
   if (ext != "png" && ext != "exr") throw CommandError(kExitUsage, cmd, "output '" + a.out + "' must end in .png or .exr");
-  const tex::ImageData img = guarded(cmd, kExitInput, [&] { return tex::read_image(a.in); });
+  const tex::ImageData img = guarded(cmd, kExitInput, [&] { return tex::read_image(a.in, tex::kTextureReadLimits); });
   // Channel: a number, r/g/b/a, or luminance (Rec. 709 weights); default luminance for 3+ channels.
   int ch = -1;
   const std::string c = a.channel.empty() ? (img.channels >= 3 ? "luminance" : "0") : a.channel;
@@ -200,21 +202,51 @@ struct SampleArgs {
   bool cube_given = false, brick_given = false, image_given = false;
 };
 
-/// Parses "a,b" or "a,b,c"; false if malformed.
-bool parse_numbers(const std::string& line, int want, float* v) {
-  std::stringstream ss(line);
-  std::string item;
+/// `text` for an error message: at most 40 characters, control characters as '?'.
+std::string quoted_excerpt(std::string_view text) {
+  constexpr size_t kMax = 40;
+  std::string out;
+  for (char ch : text.substr(0, kMax)) out += std::iscntrl(static_cast<unsigned char>(ch)) ? '?' : ch;
+  if (text.size() > kMax) out += "...";
+  return out;
+}
+
+/// "a,b" or "a,b,c" into v[0 .. want); false unless exactly `want` finite numbers.
+bool parse_numbers(std::string_view line, int want, float* v) {
   int n = 0;
-  while (std::getline(ss, item, ',')) {
-    if (n >= want) return false;
+  size_t pos = 0;
+  while (true) {
+    const size_t comma = std::min(line.find(',', pos), line.size());
+    std::string_view item = line.substr(pos, comma - pos);
     const auto b = item.find_first_not_of(" \t\r"), e = item.find_last_not_of(" \t\r");
-    if (b == std::string::npos) return false;
-    item = item.substr(b, e - b + 1);
+    if (b == std::string_view::npos || n >= want) return false;
+    const std::string number(item.substr(b, e - b + 1));
     char* end = nullptr;
-    v[n++] = std::strtof(item.c_str(), &end);
-    if (end != item.c_str() + item.size()) return false;
+    v[n] = std::strtof(number.c_str(), &end);
+    if (end != number.c_str() + number.size() || !std::isfinite(v[n])) return false;
+    ++n;
+    if (comma == line.size()) break;
+    pos = comma + 1;
   }
   return n == want;
+}
+
+[[noreturn]] void bad_coord(int components, const std::string& where, std::string_view text) {
+  throw CommandError(kExitInput, "sample", where + ": expected " + (components == 3 ? "x,y,z" : "s,t") +
+                                               " (finite numbers), got '" + quoted_excerpt(text) + "'");
+}
+
+enum class LineRead { Ok, End, TooLong };
+/// One line (without its '\n') of at most `max` characters.
+LineRead read_line(std::streambuf& sb, std::string& line, size_t max) {
+  line.clear();
+  int c = sb.sbumpc();
+  if (c == std::char_traits<char>::eof()) return LineRead::End;
+  for (; c != std::char_traits<char>::eof() && c != '\n'; c = sb.sbumpc()) {
+    if (line.size() == max) return LineRead::TooLong;
+    line.push_back(static_cast<char>(c));
+  }
+  return LineRead::Ok;
 }
 
 void run_sample(SampleArgs a, std::istream& in, std::ostream& out) {
@@ -260,7 +292,7 @@ void run_sample(SampleArgs a, std::istream& in, std::ostream& out) {
     }
     t2 = guarded(cmd, kExitUsage, [&] { return tex::make_normal_map(tex::brick_height_field(size), {}); });
   } else {
-    const tex::ImageData img = guarded(cmd, kExitInput, [&] { return tex::read_image(a.image); });
+    const tex::ImageData img = guarded(cmd, kExitInput, [&] { return tex::read_image(a.image, tex::kTextureReadLimits); });
     // Values that are all exact k / 255 (8-bit files) become a UNORM8 texture, others float.
     const int nc = img.channels;
     bool unorm8 = true;
@@ -287,31 +319,19 @@ void run_sample(SampleArgs a, std::istream& in, std::ostream& out) {
   }
 
   const int want = is_cube ? 3 : 2;
-  std::vector<float> coords;
-  auto add = [&](const std::string& line, const std::string& where) {
-    float v[3];
-    if (!parse_numbers(line, want, v))
-      throw CommandError(kExitInput, cmd, where + ": expected " + (is_cube ? "x,y,z" : "s,t") + ", got '" + line + "'");
-    coords.insert(coords.end(), v, v + want);
-  };
+  std::vector<SampleCoord> coords;
   if (!a.coords.empty()) {
-    for (size_t i = 0; i < a.coords.size(); ++i) add(a.coords[i], "argument " + std::to_string(i + 1));
+    for (size_t i = 0; i < a.coords.size(); ++i)
+      coords.push_back(parse_sample_coord(a.coords[i], want, "argument " + std::to_string(i + 1)));
   } else {
-    std::string line;
-    for (int n = 1; std::getline(in, line); ++n) {
-      const auto b = line.find_first_not_of(" \t\r");
-      if (b == std::string::npos) continue;
-      // An optional header: a first line that starts with a letter.
-      if (n == 1 && std::isalpha(static_cast<unsigned char>(line[b]))) continue;
-      add(line, "line " + std::to_string(n));
-    }
+    coords = read_sample_csv(in, want);
   }
+  if (!std::isfinite(a.lod)) throw CommandError(kExitUsage, cmd, "--lod must be a finite number");
 
   out << (is_cube ? "x,y,z,r,g,b,a\n" : "s,t,r,g,b,a\n");
   char buf[256];
-  const size_t count = coords.size() / want;
-  for (size_t i = 0; i < count; ++i) {
-    const float* c = coords.data() + i * want;
+  for (const SampleCoord& coord : coords) {
+    const float* c = coord.data();
     float r[4];
     if (is_cube) {
       tex::SamplerCube s{.texture = &cube, .state = st, .method = method};
@@ -340,6 +360,35 @@ void as_callback(const char* cmd, F&& f) {
 }
 
 }  // namespace
+
+SampleCoord parse_sample_coord(const std::string& text, int components, const std::string& where) {
+  SampleCoord c{0, 0, 0};
+  if (!parse_numbers(text, components, c.data())) bad_coord(components, where, text);
+  return c;
+}
+
+std::vector<SampleCoord> read_sample_csv(std::istream& in, int components, const SampleCsvLimits& limits) {
+  std::vector<SampleCoord> rows;
+  std::streambuf* sb = in.rdbuf();
+  if (sb == nullptr) return rows;
+  std::string line;
+  for (size_t n = 1;; ++n) {
+    const LineRead got = read_line(*sb, line, limits.max_line_length);
+    if (got == LineRead::End) break;
+    const std::string where = "line " + std::to_string(n);
+    if (got == LineRead::TooLong)
+      throw CommandError(kExitInput, "sample", where + ": longer than " + std::to_string(limits.max_line_length) + " characters");
+    const auto b = line.find_first_not_of(" \t\r");
+    if (b == std::string::npos) continue;
+    // An optional header: a first line that starts with a letter.
+    if (n == 1 && std::isalpha(static_cast<unsigned char>(line[b]))) continue;
+    if (rows.size() == limits.max_rows)
+      throw CommandError(kExitInput, "sample", where + ": more than " + std::to_string(limits.max_rows) + " coordinates");
+    rows.push_back(parse_sample_coord(line, components, where));
+  }
+  if (in.bad()) throw CommandError(kExitInput, "sample", "cannot read the coordinates on stdin");
+  return rows;
+}
 
 void add_texture_commands(CLI::App& app) {
   {

@@ -8,7 +8,11 @@
 //   4  I/O error: an output file that cannot be written
 #pragma once
 
+#include <array>
+#include <cstddef>
+#include <iosfwd>
 #include <string>
+#include <vector>
 
 #include "textures/texture.h"
 
@@ -29,6 +33,26 @@ struct CommandError : tex::Error {
 inline constexpr int kExitUsage = 2;
 inline constexpr int kExitInput = 3;
 inline constexpr int kExitIO = 4;
+
+/// One coordinate of `cgpipe sample`: s, t (2D; [2] is 0) or x, y, z (cube).
+using SampleCoord = std::array<float, 3>;
+
+struct SampleCsvLimits {
+  size_t max_rows = 10'000'000;    ///< coordinates in one input (120 MB of rows)
+  size_t max_line_length = 4096;   ///< characters of one line, its end of line excluded
+};
+
+/// The CSV input of `cgpipe sample`: one coordinate per line, `components` (2: "s,t", 3: "x,y,z")
+/// finite numbers separated by commas (spaces around them allowed). Blank lines are skipped, and a
+/// first line starting with a letter is a header. Throws
+/// CommandError(kExitInput, "sample", "line N: expected x,y,z (finite numbers), got '…'") for a
+/// bad line (the text quoted is cut at 40 characters, control characters shown as '?'), or
+/// "line N: longer than … characters" / "line N: more than … coordinates" past the limits.
+std::vector<SampleCoord> read_sample_csv(std::istream& in, int components, const SampleCsvLimits& limits = {});
+
+/// One coordinate ("s,t" or "x,y,z") as given on the command line; `where` names it in the error
+/// ("argument 2"). Throws CommandError(kExitInput, "sample", …) as read_sample_csv.
+SampleCoord parse_sample_coord(const std::string& text, int components, const std::string& where);
 
 /// Adds the subcommands `normalmap`, `cubemap` and `sample` to the cgpipe app.
 void add_texture_commands(CLI::App& app);

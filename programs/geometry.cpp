@@ -201,9 +201,14 @@ TangentReport compute_tangents(Mesh& m) {
   m.tangents.resize(m.positions.size());
   for (size_t v = 0; v < m.positions.size(); ++v) {
     dvec3 n = to_d(m.normals[v]);
-    dvec3 t = sub(tsum[v], scale(n, dot(n, tsum[v])));  // Gram-Schmidt against N
+    // Gram-Schmidt against the unit N: a float normal is unit only to ~2^-24, and when T is nearly
+    // parallel to N the residual (1 - |N|²)·T would dominate what is left of it.
+    const double nl = len(n);
+    if (nl > 0) n = scale(n, 1.0 / nl);
+    dvec3 t = sub(tsum[v], scale(n, dot(n, tsum[v])));
     double l = len(t);
-    if (!(l > 1e-12 * std::max(1.0, len(tsum[v])))) {
+    // Relative threshold only: tiny meshes (positions ~1e-30) have tiny tangents, not missing ones.
+    if (!(l > 1e-12 * len(tsum[v]))) {
       t = perpendicular(n);
       ++rep.fallback_vertices;
     } else {
@@ -217,6 +222,15 @@ TangentReport compute_tangents(Mesh& m) {
 // ---- OBJ ------------------------------------------------------------------------------------
 namespace {
 
+/// A token of the file for an error message: at most 40 characters, control bytes as '?'.
+std::string excerpt(std::string_view tok) {
+  constexpr size_t kMax = 40;
+  std::string out;
+  for (char ch : tok.substr(0, kMax)) out += (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f) ? '?' : ch;
+  if (tok.size() > kMax) out += "...";
+  return out;
+}
+
 struct ObjParser {
   const std::string& path;
   const ObjLimits& limits;
@@ -229,14 +243,14 @@ struct ObjParser {
     float v = 0;
     auto [p, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), v);
     if (ec != std::errc() || p != tok.data() + tok.size() || !std::isfinite(v))
-      fail(std::string("bad ") + what + " number '" + std::string(tok) + "'");
+      fail(std::string("bad ") + what + " number '" + excerpt(tok) + "'");
     return v;
   }
   /// OBJ index (1-based, or negative relative to the current count) -> 0-based; count = list size.
   uint32_t index(std::string_view tok, size_t count, const char* what) const {
     long long v = 0;
     auto [p, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), v);
-    if (ec != std::errc() || p != tok.data() + tok.size()) fail(std::string("bad ") + what + " index '" + std::string(tok) + "'");
+    if (ec != std::errc() || p != tok.data() + tok.size()) fail(std::string("bad ") + what + " index '" + excerpt(tok) + "'");
     long long r = v > 0 ? v - 1 : static_cast<long long>(count) + v;
     if (v == 0 || r < 0 || r >= static_cast<long long>(count))
       fail(std::string(what) + " index " + std::to_string(v) + " out of range (" + std::to_string(count) + " defined)");
@@ -311,18 +325,20 @@ Mesh read_obj(const std::string& path, const ObjLimits& limits) {
           if (!a.empty()) cr.vt = P.index(a, vt.size(), "texture coordinate");
           if (s2 != std::string_view::npos) {
             std::string_view b = rest.substr(s2 + 1);
-            if (b.empty() || b.find('/') != std::string_view::npos) P.fail("bad face vertex '" + std::string(c) + "'");
+            if (b.empty() || b.find('/') != std::string_view::npos) P.fail("bad face vertex '" + excerpt(c) + "'");
             cr.vn = P.index(b, vn.size(), "normal");
           }
         }
         poly.push_back(cr);
       }
+      if (tris.size() + (poly.size() - 2) > limits.max_elements)
+        P.fail("more than " + std::to_string(limits.max_elements) + " triangles");
       for (size_t i = 1; i + 1 < poly.size(); ++i) tris.push_back({poly[0], poly[i], poly[i + 1]});
     } else if (k == "o" || k == "g" || k == "s" || k == "usemtl" || k == "mtllib" || k == "l" || k == "p" ||
                k == "vp") {
       continue;
     } else {
-      P.fail("unknown statement '" + std::string(k) + "'");
+      P.fail("unknown statement '" + excerpt(k) + "'");
     }
   }
   if (in.bad()) throw SceneError(path + ": read error");

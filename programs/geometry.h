@@ -57,7 +57,7 @@ struct TangentReport {
 TangentReport compute_tangents(Mesh&);
 
 struct ObjLimits {
-  size_t max_elements = 10'000'000;      ///< per list: v, vt, vn, faces
+  size_t max_elements = 10'000'000;      ///< per list: v, vt, vn, faces, triangles (polygons fan-split)
   size_t max_face_vertices = 1024;       ///< corners of one polygon
   size_t max_line_length = 1 << 16;
 };

@@ -25,13 +25,16 @@
 
 #include <nlohmann/json.hpp>
 
+#include "programs/limits.h"
 #include "programs/output.h"
 #include "programs/scene.h"
 #include "programs/scene_json.h"
+#include "textures/image_io.h"
 #include "textures/texture.h"
 
 #include "programs/cmd_textures.h"
 #include "programs/profile.h"
+#include "programs/stability.h"
 
 namespace fs = std::filesystem;
 using cgprog::Scene;
@@ -48,7 +51,16 @@ struct InputError : std::runtime_error {
 };
 
 volatile std::sig_atomic_t g_interrupted = 0;
-extern "C" void on_sigint(int) { g_interrupted = 1; }
+/// The first Ctrl-C stops after the current frame; a second one ends the program at once, first
+/// removing the temporary files being written (so even then nothing is left behind).
+extern "C" void on_sigint(int) {
+  if (g_interrupted) {
+    tex::remove_registered_temporaries();
+    std::signal(SIGINT, SIG_DFL);
+    std::raise(SIGINT);
+  }
+  g_interrupted = 1;
+}
 
 /// What is being done, for "out of memory rendering …".
 std::string g_activity = "starting";
@@ -59,13 +71,15 @@ void install_sigint_handler() {
   struct sigaction sa {};
   sa.sa_handler = on_sigint;
   sigemptyset(&sa.sa_mask);
-  sa.sa_flags = SA_RESETHAND;  // a second Ctrl-C ends the program at once
+  sa.sa_flags = 0;
   sigaction(SIGINT, &sa, nullptr);
 }
 
+/// The message on one line, with no control characters a terminal would act on.
 std::string one_line(std::string s) {
   std::replace(s.begin(), s.end(), '\n', ' ');
   std::replace(s.begin(), s.end(), '\r', ' ');
+  std::replace_if(s.begin(), s.end(), [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; }, '?');
   while (!s.empty() && s.back() == ' ') s.pop_back();
   return s;
 }
@@ -106,7 +120,7 @@ E parse_flag(const std::string& flag, const std::string& value, const std::vecto
 
 struct RunArgs {
   std::string scene, output, size, lanes, normalize, math, cube_format, cube_encoding, filter, precision;
-  std::string frames, dump, dump_file, mesh;
+  std::string frames, dump, dump_file, mesh, max_memory;
   int threads = -1, cube_size = 0, frame = 0;
   bool explain = false, stats = false, print_scene = false, alpha = false, renormalize = false, quiet = false;
   CLI::Option *o_frame = nullptr, *o_cube_size = nullptr, *o_renormalize = nullptr;
@@ -214,6 +228,18 @@ void check_input_files(const Scene& s, const std::string& label) {
   if (s.decal) texture(*s.decal, "decal.path");
 }
 
+/// The memory a render needs must fit `limit` (0: no limit), before anything is allocated.
+void check_scene_memory(const Scene& s, const cgprog::RenderOptions& opts, bool writes_image, bool dump_file,
+                        uint64_t limit, const std::string& label) {
+  try {
+    cgprog::check_memory(cgprog::estimate_memory(s, opts, writes_image, dump_file), limit);
+  } catch (const cgprog::SceneError& e) {
+    throw InputError(labelled(label, e.what()));
+  } catch (const tex::Error& e) {
+    throw InputError(labelled(label, e.what()));
+  }
+}
+
 void validate_scene(const Scene& s, const std::string& label) {
   try {
     cgprog::validate(s);
@@ -310,6 +336,7 @@ int render_all(const std::string& dir_arg, const std::string& size, int threads,
       e.width = s.width;
       e.height = s.height;
       validate_scene(s, name);
+      check_scene_memory(s, opts, true, false, cgprog::default_memory_limit(), name);
       Rendered r = render_scene(s, opts, name);
       const std::string file = name + ".png";
       cgprog::OutputSet out;
@@ -368,9 +395,13 @@ int run_command(RunArgs& a) {
     first = std::stoi(sa);
     last = std::stoi(sb);
     if (last < first) throw UsageError("--frames: the last frame " + sb + " is before the first " + sa);
+    if (last > 10'000'000) throw InputError("--frames: the last frame " + sb + " is past frame 10000000 (animation.frame's range)");
     sequence = true;
   }
   if (a.o_frame && *a.o_frame && a.frame < 0) throw UsageError("--frame: expected a frame number >= 0");
+  uint64_t memory_limit = cgprog::default_memory_limit();
+  if (!a.max_memory.empty() && !cgprog::parse_byte_size(a.max_memory, memory_limit))
+    throw UsageError("--max-memory: expected a size such as 8G, 512M or 0 (no limit), got '" + a.max_memory + "'");
 
   std::string label;
   Scene scene = load_source(a.scene, label);
@@ -387,6 +418,7 @@ int run_command(RunArgs& a) {
   for (const auto& d : dumps)
     if (d != "color") opts.dumps.push_back(d);
   if (opts.dumps.empty() && !dumps.empty()) opts.dumps.push_back("depth");  // "color" only: still a dump render
+  check_scene_memory(scene, opts, !a.output.empty(), !dumps.empty(), memory_limit, label);
 
   if (a.explain) {
     g_activity = "explaining " + label;
@@ -538,6 +570,7 @@ int real_main(int argc, char** argv) {
   run->add_flag("--print-scene", a.print_scene, "Print the scene as JSON (after the flags) and exit");
   run->add_flag("--alpha", a.alpha, "PNG output keeps the alpha channel (RGBA)");
   run->add_option("--mesh", a.mesh, "Render this OBJ mesh (sets geometry.shape = obj)");
+  run->add_option("--max-memory", a.max_memory, "Refuse runs estimated to need more: 8G, 512M, 0 = no limit (default min(8G, 3/4 of RAM))");
   run->add_flag("-q,--quiet", a.quiet, "No progress lines on stderr");
 
   std::string all_dir, all_size, all_lanes;
@@ -557,6 +590,7 @@ int real_main(int argc, char** argv) {
 
   cgprog::add_texture_commands(app);
   cgprog::add_profile_command(app);
+  cgprog::add_stability_command(app);
 
   if (argc > 1 && argv[1][0] != '-') {
     std::vector<std::string> commands;

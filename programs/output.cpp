@@ -158,10 +158,10 @@ void check_writable_folder_of(const std::string& file) {
 }
 
 OutputSet::~OutputSet() {
-  if (committed_) return;
   for (const auto& f : files_) {
     std::error_code ec;
-    fs::remove(f.first, ec);
+    if (!committed_) fs::remove(f.first, ec);
+    tex::unregister_temporary(f.first);
   }
 }
 
@@ -172,6 +172,7 @@ std::string OutputSet::stage(const std::string& final_path) {
                          std::to_string(counter++) + p.extension().string();
   std::string tmp = (p.parent_path() / tmp_name).string();
   files_.emplace_back(tmp, final_path);
+  tex::register_temporary(tmp);  // a hard interrupt (second Ctrl-C) removes it
   return tmp;
 }
 

@@ -3,6 +3,7 @@
 #include <linux/perf_event.h>
 #include <sys/ioctl.h>
 #include <sys/syscall.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -21,6 +22,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "programs/stability.h"
 #include "textures/image_io.h"
 #include "textures/normalizers.h"
 #include "textures/sampler.h"
@@ -174,6 +176,15 @@ Timing timing_of(std::vector<double> v) {
 }
 json to_json(const Timing& t) {
   return {{"median", t.median}, {"min", t.min}, {"max", t.max}, {"q1", t.q1}, {"q3", t.q3}, {"samples", t.samples}};
+}
+
+/// CPU time of the calling thread in nanoseconds. One-thread measurements use it rather than the
+/// wall clock: time the thread spends preempted by other processes on a shared machine is left
+/// out, which is what makes two runs agree (the all-threads frames must use the wall clock).
+double thread_cpu_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e9 + static_cast<double>(ts.tv_nsec);
 }
 
 // ---- instructions retired -------------------------------------------------------------------
@@ -390,6 +401,9 @@ double angle_deg(double ax, double ay, double az, double bx, double by, double b
   return std::atan2(s, c) * (180.0 / M_PI);
 }
 
+/// Thread CPU time one repeat of the normalization micro-benchmark aims at.
+constexpr double kMicroTargetNs = 20e6;
+
 double frame_ms(const cgp::FrameStats& s) { return s.ms_vertex + s.ms_setup_bin + s.ms_raster_shade; }
 
 }  // namespace
@@ -566,12 +580,18 @@ int run_profile(const ProfileOptions& opt) {
                                   ? mr.texels_per_vector * tex::bytes_per_texel(m.cube.format)
                                   : 0.0;
         if (opt.timing) {
-          for (int r = 0; r < opt.repeats; ++r) {
-            const auto t0 = std::chrono::steady_clock::now();
-            for (size_t k = 0; k < sites.size(); ++k) evaluate(sampler, vecs[k], nx, ny, nz);
-            const auto t1 = std::chrono::steady_clock::now();
-            ns.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() / std::max<size_t>(1, total));
-          }
+          // Each repeat evaluates every site's vectors `passes` times, enough for about 20 ms of
+          // thread CPU time, so that the clock's resolution and one interruption do not matter.
+          auto run = [&](int passes) {
+            const double t0 = thread_cpu_ns();
+            for (int p = 0; p < passes; ++p)
+              for (size_t k = 0; k < sites.size(); ++k) evaluate(sampler, vecs[k], nx, ny, nz);
+            return thread_cpu_ns() - t0;
+          };
+          const double once = std::max(1.0, run(1));  // also the warm-up
+          const int passes = static_cast<int>(std::clamp(std::ceil(kMicroTargetNs / once), 1.0, 1000.0));
+          for (int r = 0; r < opt.repeats; ++r)
+            ns.push_back(run(passes) / (static_cast<double>(passes) * static_cast<double>(std::max<size_t>(1, total))));
           mr.normalize_ns = timing_of(ns);
           counter.start();
           for (size_t k = 0; k < sites.size(); ++k) evaluate(sampler, vecs[k], nx, ny, nz);
@@ -628,9 +648,13 @@ int run_profile(const ProfileOptions& opt) {
           to.threads = threads;
           to.stats = true;
           Renderer timed(s, to);
+          (void)timed.render();  // warm-up: caches, page faults of the first framebuffer
           for (int r = 0; r < opt.repeats && !g_interrupted; ++r) {
+            // One thread (inline): the draw's CPU time (see thread_cpu_ns); all threads: the
+            // pipeline's wall-clock stage times.
             const RenderResult t = timed.render();
-            ns.push_back(frame_ms(t.stats) * 1e6 / std::max<uint64_t>(1, t.stats.fragments_shaded));
+            const double frame_ns = (threads == 1 ? t.stats.ms_caller_cpu : frame_ms(t.stats)) * 1e6;
+            ns.push_back(frame_ns / static_cast<double>(std::max<uint64_t>(1, t.stats.fragments_shaded)));
           }
           (threads == 1 ? mr.frame_ns_1 : mr.frame_ns_all) = timing_of(ns);
           if (all_threads == 1) {
@@ -815,6 +839,7 @@ int run_profile(const ProfileOptions& opt) {
     }
     h << "</details>\n";
   }
+  h << stability_html_section(run_stability());  // issue #7: the stability catalogue (programs/stability.h)
   h << "<script>\n// Self-check for headless browsers: the report is complete when every plot has points and\n"
        "// every table has rows.\n(function(){var plots=document.querySelectorAll('svg.plot');"
        "var tables=document.querySelectorAll('table.results');var ok=plots.length>0&&plots.length==tables.length;"

@@ -60,9 +60,9 @@ tex::Texture2D build_texture(const Texture2DSpec& t, bool normals) {
   } else if (t.source == "decal-checker") {
     out = decal_checker(t.size, t.format);
   } else if (t.source == "normal-image") {
-    out = texture_from_image(tex::read_image(t.path), t.format);
+    out = texture_from_image(tex::read_image(t.path, tex::kTextureReadLimits), t.format);
   } else if (t.source == "height-image") {
-    tex::ImageData img = tex::read_image(t.path);
+    tex::ImageData img = tex::read_image(t.path, tex::kTextureReadLimits);
     if (t.channel >= img.channels)
       throw SceneError(t.path + ": channel " + std::to_string(t.channel) + " requested, the image has " +
                        std::to_string(img.channels));

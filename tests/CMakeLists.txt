@@ -13,6 +13,4 @@ endfunction()
 add_subdirectory(pipeline)
 add_subdirectory(textures)
 add_subdirectory(programs)
-if(CGPIPE_FUZZ)
-  add_subdirectory(fuzz)
-endif()
+# tests/fuzz (libFuzzer targets) is added by the top-level CMakeLists.txt when CGPIPE_FUZZ is on.

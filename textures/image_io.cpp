@@ -5,6 +5,7 @@
 // failure the temporary file is removed and the destination is left as it was.
 #include "textures/image_io.h"
 
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -12,11 +13,14 @@
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <mutex>
+#include <utility>
 
 namespace tex {
 
@@ -35,6 +39,26 @@ std::string one_line(std::string s) {
   throw Error("cannot write image '" + path + "': " + one_line(why));
 }
 
+// ---- the temporary-file registry (for a hard interrupt) ----------------------------------------
+constexpr int kTempSlots = 64;
+constexpr size_t kTempPathMax = 4096;
+/// A slot is free (0), being filled or cleared (1), or holds a path (2).
+std::atomic<int> g_temp_state[kTempSlots];
+char g_temp_path[kTempSlots][kTempPathMax];
+
+/// Removes the temporary on scope exit unless released, and keeps it registered meanwhile.
+struct TemporaryGuard {
+  std::string path;
+  bool armed = true;
+  explicit TemporaryGuard(std::string p) : path(std::move(p)) { register_temporary(path); }
+  ~TemporaryGuard() {
+    if (armed) std::remove(path.c_str());
+    unregister_temporary(path);
+  }
+  TemporaryGuard(const TemporaryGuard&) = delete;
+  TemporaryGuard& operator=(const TemporaryGuard&) = delete;
+};
+
 /// Writes all of `bytes` to a new temporary file beside `path` and renames it over `path`.
 void commit_bytes(const std::string& path, const std::vector<unsigned char>& bytes) {
   namespace fs = std::filesystem;
@@ -45,10 +69,8 @@ void commit_bytes(const std::string& path, const std::vector<unsigned char>& byt
   std::string tmp = (dir / tmp_name).string();
   const int fd = mkstemps(tmp.data(), 4);
   if (fd < 0) write_error(path, "cannot create a temporary file in '" + dir.string() + "': " + std::strerror(errno));
-  auto fail = [&](const std::string& why) {
-    std::remove(tmp.c_str());
-    write_error(path, why);
-  };
+  TemporaryGuard guard(tmp);  // removed on any failure below
+  auto fail = [&](const std::string& why) { write_error(path, why); };
   fchmod(fd, 0644);
   size_t done = 0;
   while (done < bytes.size()) {
@@ -63,6 +85,7 @@ void commit_bytes(const std::string& path, const std::vector<unsigned char>& byt
   }
   if (::close(fd) != 0) fail(std::strerror(errno));
   if (std::rename(tmp.c_str(), path.c_str()) != 0) fail(std::strerror(errno));
+  guard.armed = false;
 }
 
 /// Encodes `spec` from `data` (type `type`, interleaved, rows top first unless bottom_up) in the
@@ -96,9 +119,44 @@ void check_args(const std::string& path, int width, int height, int channels, co
   if (data == nullptr) write_error(path, "no pixel data");
 }
 
-}  // namespace
+/// OpenImageIO 2.4's PNG reader leaves libpng's default error handler in place, which prints
+/// "libpng error: …" on stderr before the error reaches us: two lines for one error. While a file
+/// is decoded, stderr (fd 2) points at /dev/null; the message is in OpenImageIO's error text, which
+/// read_error() reports. Reads are serialized by this (they are short and never nested).
+class QuietStderr {
+ public:
+  QuietStderr() : lock_(mutex()) {
+    std::fflush(stderr);
+    saved_ = ::dup(2);
+    const int null = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
+    if (saved_ >= 0 && null >= 0) ::dup2(null, 2);
+    if (null >= 0) ::close(null);
+  }
+  ~QuietStderr() {
+    std::fflush(stderr);
+    if (saved_ >= 0) {
+      ::dup2(saved_, 2);
+      ::close(saved_);
+    }
+  }
+  QuietStderr(const QuietStderr&) = delete;
+  QuietStderr& operator=(const QuietStderr&) = delete;
 
-ImageData read_image(const std::string& path, const ReadLimits& limits) {
+ private:
+  static std::mutex& mutex() {
+    static std::mutex m;
+    return m;
+  }
+  std::lock_guard<std::mutex> lock_;
+  int saved_ = -1;
+};
+
+/// Opens `path` and checks its header (size, channels, limits) before anything is allocated.
+std::unique_ptr<OIIO::ImageInput> open_checked(const std::string& path, const ReadLimits& limits) {
+  // Only the reader the extension names parses a file: OpenImageIO would otherwise hand a file
+  // its reader rejects to every other reader it has (dozens of parsers, and slow).
+  static const bool one_reader = OIIO::attribute("try_all_readers", 0);
+  (void)one_reader;
   // Keep alpha as stored (unassociated), do not let the reader premultiply colour by it.
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);
@@ -106,14 +164,38 @@ ImageData read_image(const std::string& path, const ReadLimits& limits) {
   if (!in) read_error(path, OIIO::geterror());
   const OIIO::ImageSpec& spec = in->spec();
   if (spec.deep) read_error(path, "deep images are not supported");
-  const int64_t pixels = static_cast<int64_t>(spec.width) * spec.height * std::max(1, spec.depth);
   if (spec.width < 1 || spec.height < 1 || spec.nchannels < 1 || spec.nchannels > 1024)
     read_error(path, "bad header: " + std::to_string(spec.width) + "x" + std::to_string(spec.height) + ", " +
                          std::to_string(spec.nchannels) + " channels");
   if (spec.depth > 1) read_error(path, "volume images (depth " + std::to_string(spec.depth) + ") are not supported");
-  if (pixels > limits.max_pixels)
-    read_error(path, std::to_string(spec.width) + "x" + std::to_string(spec.height) + " pixels exceeds the limit of " +
-                         std::to_string(limits.max_pixels) + " pixels");
+  const std::string size = std::to_string(spec.width) + "x" + std::to_string(spec.height);
+  if (spec.width > limits.max_side || spec.height > limits.max_side)
+    read_error(path, size + " pixels exceeds the limit of " + std::to_string(limits.max_side) + " per side");
+  if (static_cast<int64_t>(spec.width) * spec.height > limits.max_pixels)
+    read_error(path, size + " pixels exceeds the limit of " + std::to_string(limits.max_pixels) + " pixels");
+  // Many channels multiply the pixels: at most the values of max_pixels RGBA pixels.
+  // (no overflow: width * height <= max_pixels, which is at most 2^52, and channels <= 1024)
+  if (static_cast<int64_t>(spec.width) * spec.height * spec.nchannels / 4 > limits.max_pixels)
+    read_error(path, size + " pixels of " + std::to_string(spec.nchannels) + " channels exceeds the limit of " +
+                         std::to_string(limits.max_pixels) + " RGBA pixels");
+  return in;
+}
+
+}  // namespace
+
+ImageInfo read_image_info(const std::string& path, const ReadLimits& limits) {
+  const QuietStderr quiet;
+  auto in = open_checked(path, limits);
+  ImageInfo info{in->spec().width, in->spec().height, in->spec().nchannels};
+  in->close();
+  return info;
+}
+
+ImageData read_image(const std::string& path, const ReadLimits& limits) {
+  const QuietStderr quiet;
+  auto in = open_checked(path, limits);
+  const OIIO::ImageSpec& spec = in->spec();
+  const int64_t pixels = static_cast<int64_t>(spec.width) * spec.height;
   ImageData img;
   img.width = spec.width;
   img.height = spec.height;
@@ -189,6 +271,33 @@ void write_exr(const std::string& path, int width, int height, const std::vector
     if (names[c] == "A") spec.alpha_channel = c;
   spec.attribute("compression", "zip");
   write_atomic(path, spec, OIIO::TypeDesc::FLOAT, buf.data(), bottom_up);
+}
+
+void register_temporary(const std::string& path) {
+  if (path.size() >= kTempPathMax) return;
+  for (int i = 0; i < kTempSlots; ++i) {
+    int expected = 0;
+    if (g_temp_state[i].compare_exchange_strong(expected, 1)) {
+      std::memcpy(g_temp_path[i], path.c_str(), path.size() + 1);
+      g_temp_state[i].store(2);
+      return;
+    }
+  }
+}
+
+void unregister_temporary(const std::string& path) {
+  for (int i = 0; i < kTempSlots; ++i) {
+    int expected = 2;
+    if (g_temp_state[i].load() == 2 && path == g_temp_path[i] && g_temp_state[i].compare_exchange_strong(expected, 1)) {
+      g_temp_state[i].store(0);
+      return;
+    }
+  }
+}
+
+void remove_registered_temporaries() noexcept {
+  for (int i = 0; i < kTempSlots; ++i)
+    if (g_temp_state[i].load() == 2) ::unlink(g_temp_path[i]);
 }
 
 }  // namespace tex

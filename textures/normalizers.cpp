@@ -79,11 +79,14 @@ std::array<float, 3> normalize_one(MathNormalize m, float x, float y, float z) {
       // Scale by the largest magnitude first so tiny and huge vectors neither underflow nor overflow.
       const double s = std::fmax(std::fabs(dx), std::fmax(std::fabs(dy), std::fabs(dz)));
       if (!(s > 0.0) || !std::isfinite(s)) {
-        if (std::isnan(s)) return {NAN, NAN, NAN};
+        // fmax drops a NaN operand, so test the components: any NaN gives NaN (also beside an inf).
+        if (std::isnan(dx) || std::isnan(dy) || std::isnan(dz)) return {NAN, NAN, NAN};
         if (s == 0.0) return {0.0f, 0.0f, 0.0f};
-        // Infinite components: the direction of the infinite ones.
-        return {std::isinf(dx) ? std::copysign(1.0f, x) : 0.0f, std::isinf(dy) ? std::copysign(1.0f, y) : 0.0f,
-                std::isinf(dz) ? std::copysign(1.0f, z) : 0.0f};
+        // Infinite components: the unit vector along the infinite ones (each ±1/sqrt(count)).
+        const int k = std::isinf(dx) + std::isinf(dy) + std::isinf(dz);
+        const float e = static_cast<float>(1.0 / std::sqrt(static_cast<double>(k)));
+        return {std::isinf(dx) ? std::copysign(e, x) : 0.0f, std::isinf(dy) ? std::copysign(e, y) : 0.0f,
+                std::isinf(dz) ? std::copysign(e, z) : 0.0f};
       }
       const double ux = dx / s, uy = dy / s, uz = dz / s;
       const double len = std::sqrt(ux * ux + uy * uy + uz * uz);

@@ -32,7 +32,8 @@ float round_to_half(float x);
 float round_to_fixed(float x);
 
 /// Normalize one vector with a method. Zero vectors: Float/Half/RsqrtEstimate/RsqrtNewton/BitTrick
-/// give what their formula gives (inf·0 = NaN, as a GPU's normalize does); Reference gives (0,0,0);
+/// give what their formula gives (inf·0 = NaN, as a GPU's normalize does); Reference gives (0,0,0)
+/// (any NaN component: NaN; infinite components: the unit vector along the infinite ones);
 /// Fixed saturates (its range cannot hold a length above 2).
 std::array<float, 3> normalize_one(MathNormalize m, float x, float y, float z);
 /// Normalize n vectors (SoA). Output arrays may alias the inputs.

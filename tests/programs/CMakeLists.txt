@@ -24,3 +24,14 @@ add_dependencies(cgpipe_cli_tests cgpipe)
 #   test_programs_profile `cgpipe profile`: error figures, report files, HTML checked in headless Chromium
 cgpipe_add_test(test_programs_profile profile_test.cpp)
 target_link_libraries(test_programs_profile PRIVATE cgpipe_programs)
+
+#   test_programs_limits  the memory estimate of a run (--max-memory), byte sizes
+cgpipe_add_test(test_programs_limits test_limits.cpp)
+target_link_libraries(test_programs_limits PRIVATE cgpipe_programs)
+
+#   test_programs_stability `cgpipe stability` (issue #7): the numerical stability catalogue — every case
+#                         passes its written expectation — and the command's outputs and errors
+cgpipe_add_test(test_programs_stability test_stability.cpp)
+target_link_libraries(test_programs_stability PRIVATE cgpipe_programs)
+target_compile_definitions(test_programs_stability PRIVATE CGPIPE_BIN="$<TARGET_FILE:cgpipe>")
+add_dependencies(test_programs_stability cgpipe)

@@ -15,6 +15,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -152,6 +153,52 @@ TEST_F(Cli, BadInputCorpus) {
     ++rows;
   }
   EXPECT_GE(rows, 20);
+}
+
+/// "{data}/x.png" -> the bad-files folder, "{out}" -> the test's empty folder.
+std::string expand(std::string text, const std::string& data_dir, const std::string& out_dir) {
+  for (const auto& [key, value] : {std::pair<std::string, std::string>{"{data}", data_dir}, {"{out}", out_dir}})
+    for (size_t p; (p = text.find(key)) != std::string::npos;) text.replace(p, key.size(), value);
+  return text;
+}
+
+// Bad images (truncated, corrupt, giant headers), meshes, flags and output folders
+// (data/bad-files/EXPECTED.tsv): each ends with its exit code and one line naming the input.
+TEST_F(Cli, BadFilesTable) {
+  const std::string table_path = data("bad-files/EXPECTED.tsv");
+  std::ifstream table(table_path);
+  ASSERT_TRUE(table) << table_path;
+  fs::create_directories(dir / "out");
+  const std::string out_dir = (dir / "out").string();
+  std::string line;
+  int rows = 0, failures = 0;
+  while (std::getline(table, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream fields(line);
+    std::string args, code, part;
+    std::getline(fields, args, '\t');
+    std::getline(fields, code, '\t');
+    std::getline(fields, part);
+    SCOPED_TRACE(args);
+    const int rc = std::stoi(code);
+    Result r = run(expand(args, quote(data("bad-files")), quote(out_dir)));
+    if (rc == 0) {
+      EXPECT_EQ(r.rc, 0) << r.err;
+    } else {
+      expect_error(r, rc, expand(part, data("bad-files"), out_dir));
+      EXPECT_TRUE(files(dir / "out").empty()) << "a failed run must leave nothing behind";
+      ++failures;
+    }
+    for (const auto& name : files(dir / "out")) fs::remove_all(dir / "out" / name);
+    ++rows;
+  }
+  EXPECT_GE(rows, 50);
+  EXPECT_GE(failures, 40);
+  // Nothing was written into the data folder (outputs under a regular file, render-all -o FILE).
+  for (const auto& e : fs::directory_iterator(data("bad-files"))) {
+    EXPECT_TRUE(e.is_regular_file()) << e.path();
+    EXPECT_EQ(e.path().filename().string()[0] == '.', false) << "temporary left: " << e.path();
+  }
 }
 
 TEST_F(Cli, MissingInputFilesAreNamed) {
@@ -333,11 +380,11 @@ TEST_F(Cli, HelpMentionsExitCodes) {
   EXPECT_EQ(run("run --help").rc, 0);
 }
 
-TEST_F(Cli, SigintStopsASequenceAfterTheCurrentFrame) {
-  fs::create_directories(dir / "seq");
-  const std::string out = path("seq/f.png");
-  std::vector<std::string> args{CGPIPE_BIN, "run", "torus", "--size", "64", "--threads", "0",
-                                "--frames", "0:100000", "-q", "-o", out};
+/// Starts cgpipe ARGS with SIGINT at its default disposition and unblocked (whatever the test
+/// runner's), stdout and stderr to /dev/null; the pid, or -1.
+pid_t spawn_cgpipe(const std::vector<std::string>& cgpipe_args) {
+  std::vector<std::string> args{CGPIPE_BIN};
+  args.insert(args.end(), cgpipe_args.begin(), cgpipe_args.end());
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -356,9 +403,20 @@ TEST_F(Cli, SigintStopsASequenceAfterTheCurrentFrame) {
   posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
   posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
   pid_t pid = 0;
-  ASSERT_EQ(posix_spawn(&pid, CGPIPE_BIN, &fa, &attr, argv.data(), environ), 0);
+  const int rc = posix_spawn(&pid, CGPIPE_BIN, &fa, &attr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
   posix_spawnattr_destroy(&attr);
+  return rc == 0 ? pid : -1;
+}
+
+TEST_F(Cli, SigintStopsASequenceAfterTheCurrentFrame) {
+  fs::create_directories(dir / "seq");
+  const std::string out = path("seq/f.png");
+  // An output of an earlier run that this one would overwrite had it not been interrupted.
+  const fs::path old_frame = dir / "seq" / "f_90000.png";
+  std::ofstream(old_frame) << "an earlier run's frame";
+  const pid_t pid = spawn_cgpipe({"run", "torus", "--size", "64", "--threads", "0", "--frames", "0:100000", "-q", "-o", out});
+  ASSERT_GT(pid, 0);
   auto count = [&] {
     int n = 0;
     for (const auto& e : fs::directory_iterator(dir / "seq"))
@@ -373,7 +431,10 @@ TEST_F(Cli, SigintStopsASequenceAfterTheCurrentFrame) {
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
   ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
   EXPECT_EQ(WEXITSTATUS(status), 130);
-  // Finished frames are kept, numbered from 0 without gaps, readable, and no temporary is left.
+  // The earlier file is untouched; finished frames are kept, numbered from 0 without gaps,
+  // readable, and no temporary is left.
+  EXPECT_EQ(slurp(old_frame), "an earlier run's frame");
+  fs::remove(old_frame);
   auto names = files(dir / "seq");
   ASSERT_GE(names.size(), 3u);
   for (size_t i = 0; i < names.size(); ++i) {
@@ -382,6 +443,35 @@ TEST_F(Cli, SigintStopsASequenceAfterTheCurrentFrame) {
     EXPECT_EQ(names[i], expected);
   }
   EXPECT_EQ(tex::read_image((dir / "seq" / names.back()).string()).width, 64);
+}
+
+// A second Ctrl-C ends the program at once, even in the middle of writing a frame: the files
+// being written are removed first, so no temporary is left and earlier files stay as they were.
+TEST_F(Cli, SecondSigintEndsAtOnceLeavingNoTemporaries) {
+  fs::create_directories(dir / "seq");
+  const fs::path old_frame = dir / "seq" / "f_90000.exr";
+  std::ofstream(old_frame) << "an earlier run's frame";
+  // Large float frames with a dump: most of each frame's time is spent writing files.
+  const pid_t pid = spawn_cgpipe({"run", "wall", "--size", "1024", "--frames", "0:100000", "-q", "--dump",
+                                  "depth,lightDir,light,normal", "-o", path("seq/f.exr")});
+  ASSERT_GT(pid, 0);
+  auto t0 = std::chrono::steady_clock::now();
+  while (!fs::exists(dir / "seq" / "f_0000.exr") && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120))
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_EQ(::kill(pid, SIGINT), 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  ::kill(pid, SIGINT);  // may find it already gone
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  const bool by_sigint = WIFSIGNALED(status) && WTERMSIG(status) == SIGINT;
+  const bool stopped = WIFEXITED(status) && WEXITSTATUS(status) == 130;
+  EXPECT_TRUE(by_sigint || stopped) << "status " << status;
+  EXPECT_EQ(slurp(old_frame), "an earlier run's frame");
+  for (const auto& name : files(dir / "seq")) {
+    SCOPED_TRACE(name);
+    EXPECT_NE(name[0], '.') << "a temporary file was left";
+    EXPECT_TRUE(name.size() > 4 && name[0] == 'f' && name.substr(name.size() - 4) == ".exr");  // f_N.exr, f.dump_N.exr
+  }
 }
 
 }  // namespace

@@ -186,3 +186,34 @@ TEST(Obj, LimitsAreEnforced) {
     EXPECT_NE(std::string(e.what()).find(":4:"), std::string::npos) << e.what();
   }
 }
+
+// One polygon of many corners is many triangles: the triangle count is limited too, before the
+// list grows (a 1000-corner face in a file of 10 faces would otherwise make 10 000 triangles).
+TEST(Obj, TriangleCountIsLimitedAfterFanSplitting) {
+  // 4 vertices, one face of 12 corners (its corners repeat): 10 triangles.
+  auto p = write_temp("fan.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4 1 2 3 4 1 2 3 4\n");
+  ObjLimits lim;
+  lim.max_elements = 10;
+  EXPECT_EQ(read_obj(p, lim).triangle_count(), 10u);
+  lim.max_elements = 9;
+  try {
+    read_obj(p, lim);
+    FAIL() << "no error";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find(":5: more than 9 triangles"), std::string::npos) << e.what();
+  }
+}
+
+// Found by the bad-input corpus (tests/programs/data/bad-files/mesh_binary.obj): the token a
+// message quotes is the file's bytes; control characters are shown as '?' and long tokens cut, so
+// the error stays one short, printable line.
+TEST(Obj, ErrorsQuoteTokensPrintably) {
+  std::string junk = "\x01\x02\x1b[2J";
+  junk += std::string(100, 'x');
+  auto p = write_temp("junk.obj", "v 0 0 0\n" + junk + " 1 2\n");
+  const std::string e = error_of(p);
+  EXPECT_NE(e.find(p + ":2: unknown statement '???[2J" + std::string(34, 'x') + "...'"), std::string::npos) << e;
+  for (char c : e) EXPECT_FALSE(static_cast<unsigned char>(c) < 0x20 || c == 0x7f) << int(c);
+  auto bad_number = write_temp("junk_number.obj", "v 0 1\x7f 0\n");
+  EXPECT_NE(error_of(bad_number).find(":1: bad v number '1?'"), std::string::npos) << error_of(bad_number);
+}

@@ -189,3 +189,99 @@ TEST_F(Cmd, NormalmapFromARampImage) {
 }
 
 }  // namespace
+
+// ---- the CSV reader of `cgpipe sample` (cgprog::read_sample_csv) ---------------------------------
+namespace {
+
+std::vector<cgprog::SampleCoord> csv(const std::string& text, int components, cgprog::SampleCsvLimits limits = {}) {
+  std::istringstream in(text);
+  return cgprog::read_sample_csv(in, components, limits);
+}
+
+/// The CommandError read_sample_csv throws for `text`, as "exit code|message".
+std::string csv_error(const std::string& text, int components, cgprog::SampleCsvLimits limits = {}) {
+  try {
+    csv(text, components, limits);
+  } catch (const cgprog::CommandError& e) {
+    return std::to_string(e.exit_code) + "|" + e.what();
+  }
+  return "no error";
+}
+
+}  // namespace
+
+TEST(SampleCsv, ReadsRowsSkippingHeaderAndBlankLines) {
+  const auto rows = csv("x,y,z\n3, 1.5 ,0.9\r\n\n  \n-1e-3,+2,0x1p-2\n", 3);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0], (cgprog::SampleCoord{3.0f, 1.5f, 0.9f}));
+  EXPECT_EQ(rows[1], (cgprog::SampleCoord{-1e-3f, 2.0f, 0.25f}));
+  const auto st = csv("0.25,0.75", 2);  // no final newline
+  ASSERT_EQ(st.size(), 1u);
+  EXPECT_EQ(st[0], (cgprog::SampleCoord{0.25f, 0.75f, 0.0f}));
+  EXPECT_TRUE(csv("", 2).empty());
+  EXPECT_TRUE(csv("s,t\n", 2).empty());
+}
+
+TEST(SampleCsv, BadLinesNameTheLineAndWhatWasExpected) {
+  EXPECT_EQ(csv_error("1,2,3\n1,2\n", 3), "3|sample: line 2: expected x,y,z (finite numbers), got '1,2'");
+  EXPECT_EQ(csv_error("0.5,0.5,0.5\n", 2), "3|sample: line 1: expected s,t (finite numbers), got '0.5,0.5,0.5'");
+  EXPECT_EQ(csv_error("s,t\n1,\n", 2), "3|sample: line 2: expected s,t (finite numbers), got '1,'");
+  EXPECT_EQ(csv_error("1,,2\n", 3), "3|sample: line 1: expected x,y,z (finite numbers), got '1,,2'");
+  EXPECT_EQ(csv_error("1,2\ns,t\n", 2), "3|sample: line 2: expected s,t (finite numbers), got 's,t'");  // a header only first
+  EXPECT_EQ(csv_error("1,2x\n", 2), "3|sample: line 1: expected s,t (finite numbers), got '1,2x'");
+}
+
+TEST(SampleCsv, NonFiniteAndOverflowingNumbersAreRejected) {
+  for (const char* bad : {"nan,0", "0,inf", "-INF,0", "1e39,0", "0,-1e400", "0,NaN(0x1)"}) {
+    SCOPED_TRACE(bad);
+    // (after a first line: a first line starting with a letter, as "nan", is a header)
+    EXPECT_NE(csv_error("0,0\n" + std::string(bad) + "\n", 2).find("3|sample: line 2: expected s,t (finite numbers)"),
+              std::string::npos);
+  }
+  EXPECT_EQ(csv("3.4e38,-3.4e38\n1e-50,0\n", 2).size(), 2u);  // the largest floats and underflow are fine
+}
+
+TEST(SampleCsv, ControlCharactersAndLongLinesStayOnOneLine) {
+  const std::string junk("a\x01" "b\x1b" "c\r\x7f");  // the error shows a?b?c??
+  const std::string e = csv_error("1,2\n" + junk + "\n", 2);
+  EXPECT_EQ(e, "3|sample: line 2: expected s,t (finite numbers), got 'a?b?c?" "?'");
+  EXPECT_EQ(e.find('\n'), std::string::npos);
+  const std::string long_number(100, '1');
+  EXPECT_NE(csv_error(long_number + ",1\n", 2).find("got '" + std::string(40, '1') + "...'"), std::string::npos);
+  cgprog::SampleCsvLimits limits;
+  limits.max_line_length = 16;
+  EXPECT_EQ(csv_error("1,2\n" + std::string(17, '1') + "\n", 2, limits), "3|sample: line 2: longer than 16 characters");
+  EXPECT_EQ(csv(std::string(14, '1') + ",1\n", 2, limits).size(), 1u);  // exactly 16 characters
+  // A NUL byte inside a number is not the end of the number.
+  EXPECT_NE(csv_error(std::string("1,2\0" "5\n", 5), 2).find("3|sample: line 1"), std::string::npos);
+}
+
+TEST(SampleCsv, RowLimit) {
+  cgprog::SampleCsvLimits limits;
+  limits.max_rows = 3;
+  EXPECT_EQ(csv("1,1\n2,2\n3,3\n", 2, limits).size(), 3u);
+  EXPECT_EQ(csv_error("1,1\n2,2\n\n3,3\n4,4\n", 2, limits), "3|sample: line 5: more than 3 coordinates");
+}
+
+TEST(SampleCsv, ArgumentsUseTheSameRules) {
+  EXPECT_EQ(cgprog::parse_sample_coord("1,0.5,0.25", 3, "argument 1"), (cgprog::SampleCoord{1.0f, 0.5f, 0.25f}));
+  try {
+    cgprog::parse_sample_coord("1,nan", 2, "argument 2");
+    FAIL() << "no error";
+  } catch (const cgprog::CommandError& e) {
+    EXPECT_EQ(e.exit_code, cgprog::kExitInput);
+    EXPECT_STREQ(e.what(), "sample: argument 2: expected s,t (finite numbers), got '1,nan'");
+  }
+}
+
+TEST_F(Cmd, SampleRejectsNonFiniteCoordinatesAndLod) {
+  auto r = run_cli({"sample", "--cube", "8"}, "1,0,0\nnan,0,0\n");
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.err.find("line 2: expected x,y,z (finite numbers), got 'nan,0,0'"), std::string::npos) << r.err;
+  r = run_cli({"sample", "--brick", "16", "--lod", "nan", "0.5,0.5"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--lod must be a finite number"), std::string::npos) << r.err;
+  r = run_cli({"sample", "--brick", "16", "--wrap", "repeat", "--filter", "nearest"}, "3.4e38,-3.4e38\n1e30,0.5\n");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(csv_rows(r.out).size(), 2u);
+}
