@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <numeric>
 #include <sstream>
@@ -349,6 +350,9 @@ struct MethodResult {
   std::string diff_image;
   double image_max = 0, image_mean = 0, image_share = 0, psnr = INFINITY;
   Timing frame_ns_1, frame_ns_all, normalize_ns;
+  /// The method's time over math:float's, measured alternately in the same run (one thread): the
+  /// figure to compare between runs on a shared machine, where absolute times drift with the load.
+  Timing frame_ratio_1, normalize_ratio;
   double texels_per_vector = 0, bytes_per_vector = 0, footprint_bytes = 0;
   double instructions_per_vector = -1;
   uint64_t fragments = 0;
@@ -402,7 +406,7 @@ double angle_deg(double ax, double ay, double az, double bx, double by, double b
 }
 
 /// Thread CPU time one repeat of the normalization micro-benchmark aims at.
-constexpr double kMicroTargetNs = 20e6;
+constexpr double kMicroTargetNs = 10e6;
 
 double frame_ms(const cgp::FrameStats& s) { return s.ms_vertex + s.ms_setup_bin + s.ms_raster_shade; }
 
@@ -501,6 +505,16 @@ int run_profile(const ProfileOptions& opt) {
       }
     }
     sr.covered = vecs[0].x.size();
+    // The baseline every method's time is also given relative to (measured alternately with it).
+    const CubeSpec baseline_spec = parse_methods("math:float").front().cube;
+    const tex::SamplerCube baseline_sampler = sampler_for(baseline_spec, nullptr);
+    Scene baseline_scene = base;
+    baseline_scene.normalize_cube = baseline_spec;
+    RenderOptions baseline_options;
+    baseline_options.threads = 1;
+    baseline_options.stats = true;
+    std::unique_ptr<Renderer> baseline;
+    if (opt.timing) baseline = std::make_unique<Renderer>(baseline_scene, baseline_options);
     // The double-precision normalization of each recorded vector.
     std::vector<std::vector<std::array<double, 3>>> exact(sites.size());
     for (size_t k = 0; k < sites.size(); ++k)
@@ -580,19 +594,26 @@ int run_profile(const ProfileOptions& opt) {
                                   ? mr.texels_per_vector * tex::bytes_per_texel(m.cube.format)
                                   : 0.0;
         if (opt.timing) {
-          // Each repeat evaluates every site's vectors `passes` times, enough for about 20 ms of
-          // thread CPU time, so that the clock's resolution and one interruption do not matter.
-          auto run = [&](int passes) {
+          // Each repeat evaluates every site's vectors `passes` times, enough for about 10 ms of
+          // thread CPU time, so that the clock's resolution and one interruption do not matter;
+          // math:float runs alternately with it for the ratio.
+          auto run = [&](const tex::SamplerCube& smp, int passes) {
             const double t0 = thread_cpu_ns();
             for (int p = 0; p < passes; ++p)
-              for (size_t k = 0; k < sites.size(); ++k) evaluate(sampler, vecs[k], nx, ny, nz);
+              for (size_t k = 0; k < sites.size(); ++k) evaluate(smp, vecs[k], nx, ny, nz);
             return thread_cpu_ns() - t0;
           };
-          const double once = std::max(1.0, run(1));  // also the warm-up
+          const double once = std::max(1.0, run(sampler, 1));  // also the warm-up
           const int passes = static_cast<int>(std::clamp(std::ceil(kMicroTargetNs / once), 1.0, 1000.0));
-          for (int r = 0; r < opt.repeats; ++r)
-            ns.push_back(run(passes) / (static_cast<double>(passes) * static_cast<double>(std::max<size_t>(1, total))));
+          (void)run(baseline_sampler, 1);
+          std::vector<double> ratio;
+          for (int r = 0; r < opt.repeats; ++r) {
+            const double t = run(sampler, passes), b = run(baseline_sampler, passes);
+            ns.push_back(t / (static_cast<double>(passes) * static_cast<double>(std::max<size_t>(1, total))));
+            ratio.push_back(t / std::max(1.0, b));
+          }
           mr.normalize_ns = timing_of(ns);
+          mr.normalize_ratio = timing_of(ratio);
           counter.start();
           for (size_t k = 0; k < sites.size(); ++k) evaluate(sampler, vecs[k], nx, ny, nz);
           const long long ins = counter.stop();
@@ -649,14 +670,17 @@ int run_profile(const ProfileOptions& opt) {
           to.stats = true;
           Renderer timed(s, to);
           (void)timed.render();  // warm-up: caches, page faults of the first framebuffer
+          std::vector<double> ratio;
           for (int r = 0; r < opt.repeats && !g_interrupted; ++r) {
-            // One thread (inline): the draw's CPU time (see thread_cpu_ns); all threads: the
-            // pipeline's wall-clock stage times.
+            // One thread (inline): the draw's CPU time (see thread_cpu_ns), alternating with a
+            // math:float frame for the ratio; all threads: the pipeline's wall-clock stage times.
             const RenderResult t = timed.render();
             const double frame_ns = (threads == 1 ? t.stats.ms_caller_cpu : frame_ms(t.stats)) * 1e6;
             ns.push_back(frame_ns / static_cast<double>(std::max<uint64_t>(1, t.stats.fragments_shaded)));
+            if (threads == 1) ratio.push_back(t.stats.ms_caller_cpu / std::max(1e-9, baseline->render().stats.ms_caller_cpu));
           }
           (threads == 1 ? mr.frame_ns_1 : mr.frame_ns_all) = timing_of(ns);
+          if (threads == 1) mr.frame_ratio_1 = timing_of(ratio);
           if (all_threads == 1) {
             mr.frame_ns_all = mr.frame_ns_1;
             break;
@@ -681,12 +705,15 @@ int run_profile(const ProfileOptions& opt) {
   j["interrupted"] = g_interrupted.load();
   j["instructions"] = counter.fd >= 0 ? "perf_event_open: instructions retired, user space"
                                       : "unavailable (" + counter.why_not + ")";
-  j["frame_time"] = "vertex + setup/bin + raster/shade stage times of the draw, per fragment shaded";
+  j["frame_time"] =
+      "per fragment shaded: one thread, the CPU time of the draw (inline on the calling thread); all threads, "
+      "the vertex + setup/bin + raster/shade wall-clock stage times. Ratios: the method's one-thread frame "
+      "(and normalization) time over math:float's, measured alternately in the same run";
   std::ostringstream csv;
   csv << "scene,method,site,angle_max_deg,angle_mean_deg,angle_rms_deg,angle_p99_deg,angle_p99_9_deg,"
          "length_err_max,length_err_mean,nonfinite,image_max_levels,image_mean_levels,image_share_differ,psnr_db,"
          "frame_ns_per_frag_1t,frame_ns_per_frag_all,normalize_ns_per_vec,texels_per_vec,bytes_per_vec,"
-         "instructions_per_vec\n";
+         "instructions_per_vec,frame_ratio_1t,normalize_ratio\n";
   for (const auto& sr : results) {
     json js;
     js["scene"] = sr.scene;
@@ -706,13 +733,16 @@ int run_profile(const ProfileOptions& opt) {
             << fmt(mr.image_mean, 9) << ',' << fmt(mr.image_share, 9) << ',' << fmt(mr.psnr, 9) << ','
             << fmt(mr.frame_ns_1.median, 6) << ',' << fmt(mr.frame_ns_all.median, 6) << ','
             << fmt(mr.normalize_ns.median, 6) << ',' << fmt(mr.texels_per_vector, 6) << ','
-            << fmt(mr.bytes_per_vector, 6) << ',' << fmt(mr.instructions_per_vector, 6) << '\n';
+            << fmt(mr.bytes_per_vector, 6) << ',' << fmt(mr.instructions_per_vector, 6) << ','
+            << fmt(mr.frame_ratio_1.median, 6) << ',' << fmt(mr.normalize_ratio.median, 6) << '\n';
       }
       jm["image"] = {{"max_levels", mr.image_max}, {"mean_levels", mr.image_mean},
                      {"share_differ", mr.image_share}, {"psnr_db", std::isfinite(mr.psnr) ? json(mr.psnr) : json("inf")},
                      {"diff_image", "img/" + mr.diff_image}};
       jm["frame_ns_per_fragment"] = {{"threads_1", to_json(mr.frame_ns_1)}, {"threads_all", to_json(mr.frame_ns_all)}};
       jm["normalize_ns_per_vector"] = to_json(mr.normalize_ns);
+      jm["ratio_to_math_float"] = {{"frame_threads_1", to_json(mr.frame_ratio_1)},
+                                   {"normalize", to_json(mr.normalize_ratio)}};
       jm["texels_per_vector"] = mr.texels_per_vector;
       jm["bytes_per_vector"] = mr.bytes_per_vector;
       jm["texture_footprint_bytes"] = mr.footprint_bytes;
@@ -807,7 +837,7 @@ int run_profile(const ProfileOptions& opt) {
       h << "<th>" << html_escape(s) << "<br>max&#176;</th><th>mean&#176;</th><th>RMS&#176;</th><th>p99&#176;</th><th>"
            "p99.9&#176;</th><th>|len&minus;1| max</th>";
     h << "<th>image max</th><th>mean</th><th>differ</th><th>PSNR dB</th><th>frame ns/frag 1 thread</th><th>all "
-         "threads</th><th>normalize ns/vec</th><th>texels/vec</th><th>bytes/vec</th><th>instr/vec</th></tr>\n";
+         "threads</th><th>normalize ns/vec</th><th>frame &times; math:float</th><th>normalize &times; math:float</th><th>texels/vec</th><th>bytes/vec</th><th>instr/vec</th></tr>\n";
     for (size_t i = 0; i < n; ++i) {
       const auto& mr = sr.methods[i];
       h << "<tr><td class=\"l" << (pareto[i] ? " pareto" : "") << "\">" << html_escape(mr.method.label)
@@ -822,6 +852,7 @@ int run_profile(const ProfileOptions& opt) {
       h << "<td>" << mr.image_max << "</td><td>" << fmt(mr.image_mean, 3) << "</td><td>"
         << fmt(100 * mr.image_share, 3) << "%</td><td>" << fmt(mr.psnr, 4) << "</td><td>" << t(mr.frame_ns_1)
         << "</td><td>" << t(mr.frame_ns_all) << "</td><td>" << t(mr.normalize_ns) << "</td><td>"
+        << t(mr.frame_ratio_1) << "</td><td>" << t(mr.normalize_ratio) << "</td><td>"
         << fmt(mr.texels_per_vector, 3) << "</td><td>" << fmt(mr.bytes_per_vector, 3) << "</td><td>"
         << (mr.instructions_per_vector >= 0 ? fmt(mr.instructions_per_vector, 4) : "n/a") << "</td></tr>\n";
     }

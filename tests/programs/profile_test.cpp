@@ -154,7 +154,30 @@ TEST(Profile, TimingsArePositiveMediansWithSpread) {
       EXPECT_GE(t["max"].get<double>(), t["median"].get<double>());
       EXPECT_EQ(t["samples"].get<int>(), 2);
       EXPECT_GT(m["normalize_ns_per_vector"]["median"].get<double>(), 0.0);
+      // Ratios to math:float, measured alternately: positive, two samples, ordered quantiles.
+      for (const char* k : {"frame_threads_1", "normalize"}) {
+        const auto& r = m["ratio_to_math_float"][k];
+        EXPECT_GT(r["min"].get<double>(), 0.0) << k;
+        EXPECT_LE(r["min"].get<double>(), r["median"].get<double>()) << k;
+        EXPECT_EQ(r["samples"].get<int>(), 2) << k;
+      }
     }
+}
+
+// math:float against itself: the alternating measurement gives a ratio near 1 (a loose band: the
+// two frames of a pair are the same work, so only noise separates them).
+TEST(Profile, MathFloatRatioToItselfIsAboutOne) {
+  const auto& p = small();
+  int seen = 0;
+  for (const auto& s : p.report["scenes"])
+    for (const auto& m : s["methods"]) {
+      if (m["method"] != "math:float") continue;
+      ++seen;
+      const double r = m["ratio_to_math_float"]["normalize"]["median"].get<double>();
+      EXPECT_GT(r, 0.5);
+      EXPECT_LT(r, 2.0);
+    }
+  EXPECT_EQ(seen, 2);
 }
 
 TEST(Profile, HtmlReportLoadsInHeadlessChromium) {
