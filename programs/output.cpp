@@ -185,8 +185,6 @@ void OutputSet::commit() {
   committed_ = true;
 }
 
-namespace {
-
 std::string html_escape(const std::string& s) {
   std::string out;
   for (char c : s) {
@@ -201,8 +199,6 @@ std::string html_escape(const std::string& s) {
   }
   return out;
 }
-
-}  // namespace
 
 std::string index_html(const std::vector<IndexEntry>& entries) {
   std::ostringstream o;

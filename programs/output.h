@@ -84,5 +84,7 @@ struct IndexEntry {
 void write_index_html(const std::filesystem::path& dir, const std::vector<IndexEntry>& entries);
 /// The page's text (for tests).
 std::string index_html(const std::vector<IndexEntry>& entries);
+/// Text for HTML element content and attribute values: & < > " ' escaped.
+std::string html_escape(const std::string& s);
 
 }  // namespace cgprog

@@ -23,6 +23,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "programs/output.h"
 #include "programs/stability.h"
 #include "textures/image_io.h"
 #include "textures/normalizers.h"
@@ -271,20 +272,6 @@ std::string read_file(const fs::path& p) {
   std::ostringstream s;
   s << f.rdbuf();
   return s.str();
-}
-
-std::string html_escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    switch (c) {
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '&': o += "&amp;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += c;
-    }
-  }
-  return o;
 }
 
 std::string fmt(double v, int prec = 4) {

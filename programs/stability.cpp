@@ -146,20 +146,6 @@ std::string md_cell(std::string s) {
   return o;
 }
 
-std::string html_escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    switch (c) {
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '&': o += "&amp;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += c;
-    }
-  }
-  return o;
-}
-
 std::string summary_line(const StabilityReport& r) {
   char t[32];
   std::snprintf(t, sizeof t, "%.2f", r.seconds);
