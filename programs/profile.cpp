@@ -23,6 +23,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "programs/limits.h"
 #include "programs/output.h"
 #include "programs/stability.h"
 #include "textures/image_io.h"
@@ -475,6 +476,16 @@ int run_profile(const ProfileOptions& opt) {
     ro.threads = all_threads;
     ro.dumps = sites;
     ro.stats = true;
+    {
+      // What the reference render needs (its dumps included), plus the profile's own per-pixel
+      // arrays: the recorded vectors (float) with their double normalization and pixel index, and
+      // each method's render, error map and difference image.
+      MemoryEstimate est = estimate_memory(ref_scene, ro, false, false);
+      const uint64_t px = static_cast<uint64_t>(ref_scene.width) * static_cast<uint64_t>(ref_scene.height);
+      est.items.push_back({"recorded vectors", px * sites.size() * (3 * 4 + 4 + 3 * 8)});
+      est.items.push_back({"per-method render and error images", px * (4 + 16 + 4 + 8 + 3)});
+      check_memory(est, opt.max_memory);
+    }
     const RenderResult ref = render(ref_scene, ro);
     const int W = ref.framebuffer.width(), H = ref.framebuffer.height();
     std::vector<SiteVectors> vecs(sites.size());
@@ -882,8 +893,15 @@ void add_profile_command(CLI::App& app) {
   cmd->add_option("--repeats", opt->repeats, "Timed frames per method and thread count")->check(CLI::Range(1, 1000));
   cmd->add_option("--threads", opt->threads, "Thread count for the 'all threads' timings (-1: every core)");
   cmd->add_option("-o,--output", opt->out_dir, "Output folder (profile.json, profile.csv, index.html)");
-  cmd->callback([opt, methods] {
+  auto max_memory = std::make_shared<std::string>();
+  cmd->add_option("--max-memory", *max_memory,
+                  "Refuse a scene estimated to need more: 8G, 512M, 0 = no limit (default min(8G, 3/4 of RAM))");
+  cmd->callback([opt, methods, max_memory] {
     ProfileOptions o = *opt;
+    o.max_memory = default_memory_limit();
+    if (!max_memory->empty() && !parse_byte_size(*max_memory, o.max_memory))
+      throw CLI::ValidationError("--max-memory",
+                                 "expected a size such as 8G, 512M or 0 (no limit), got '" + *max_memory + "'");
     o.methods = parse_methods(*methods);
     o.progress = isatty(2);
     for (const auto& s : o.scenes) builtin_scene(s);  // unknown names: an error listing the valid ones

@@ -11,6 +11,7 @@
 // all threads) and a micro-benchmark of the normalization alone on the recorded vectors.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,9 @@ struct ProfileOptions {
   std::string out_dir = "cgpipe-profile";
   bool progress = false;            ///< progress lines on stderr
   bool timing = true;               ///< false: errors only (tests)
+  /// Refuse (SceneError, before a scene allocates) when its estimated memory exceeds this many bytes;
+  /// 0: no limit. The CLI's default is default_memory_limit() (programs/limits.h).
+  uint64_t max_memory = 0;
 };
 
 /// Run a profile and write DIR/profile.json, DIR/profile.csv and DIR/index.html.

@@ -475,3 +475,13 @@ TEST_F(Cli, SecondSigintEndsAtOnceLeavingNoTemporaries) {
 }
 
 }  // namespace
+
+// `cgpipe profile` estimates a scene's memory before it allocates and refuses above --max-memory
+// (an input error, nothing written); a malformed size is a usage error.
+TEST_F(Cli, ProfileRefusesAboveTheMemoryLimit) {
+  const std::string out = path("prof");
+  Result r = run("profile wall --size 4096 --max-memory 64M -o " + quote(out));
+  expect_error(r, 3, "memory limit of 64.0 MiB");
+  EXPECT_FALSE(fs::exists(fs::path(out) / "index.html"));
+  expect_error(run("profile wall --max-memory lots -o " + quote(out)), 2, "--max-memory");
+}
