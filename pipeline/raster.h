@@ -32,6 +32,19 @@
 #include <emmintrin.h>
 #endif
 
+// [[gnu::flatten]] for the batch loop, except under the sanitizers (instrumented and flattened,
+// the render-pair files take far longer to compile; inlining changes no result).
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define CGP_FLATTEN
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define CGP_FLATTEN
+#endif
+#endif
+#ifndef CGP_FLATTEN
+#define CGP_FLATTEN [[gnu::flatten]]
+#endif
+
 namespace cgp::detail {
 #if CGP_RASTER_AVX512
 // The zero-masked forms with an all-ones mask are the plain instructions; GCC 12's unmasked
@@ -605,7 +618,7 @@ class TileRaster {
   /// Shade the batched quads and write their live pixels. flatten: the fragment program and every
   /// Cg helper it calls are inlined into the batch loop (GCC 12 otherwise leaves expand, saturate
   /// and the fixed_size simd operators out of line).
-  [[gnu::flatten]] void flush() {
+  CGP_FLATTEN void flush() {
     if (nq_ == 0) return;
     if constexpr (Q > 1) {
       for (int q = nq_; q < Q; ++q) {  // pad with copies of quad 0 (never written)

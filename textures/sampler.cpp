@@ -872,7 +872,18 @@ CGT_INLINE vf hw_one(vu a) { return hw_to_float(a, 255.0 * 65536.0); }
 
 /// Sample the 16 lanes of L and write lanes 0 … m−1 to out[c * n + base + i].
 // flatten: GCC 12 leaves the fixed_size simd operators' internal lambdas out of line otherwise.
+// Not under the sanitizers: flattened and instrumented, these functions take tens of minutes to
+// compile, and inlining changes no result (no contraction, no fast-math).
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define CGT_FLATTEN
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define CGT_FLATTEN
+#endif
+#endif
+#ifndef CGT_FLATTEN
 #define CGT_FLATTEN [[gnu::flatten]]
+#endif
 
 template <int NC, bool kHw, Wrap WS, Wrap WT>
 CGT_FLATTEN void fast_chunk(const int32_t* tex, const PackedLevels& T, const FastLanes& L, bool same_size_slots, float* out,
