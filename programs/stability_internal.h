@@ -6,6 +6,7 @@
 #include <cmath>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "programs/stability.h"
@@ -18,7 +19,18 @@ struct CaseDef {
 };
 using Catalogue = std::vector<CaseDef>;
 
-// One builder per group (stability_cases.cpp, stability_raster.cpp).
+/// A case named "GROUP/LABEL/WHAT" in GROUP, with its input and method; expect and measure to fill.
+inline CaseDef new_case(const std::string& group, const std::string& label, const std::string& what,
+                        std::string input, std::string method) {
+  CaseDef d;
+  d.c.name = group + "/" + label + "/" + what;
+  d.c.group = group;
+  d.c.input = std::move(input);
+  d.c.method = std::move(method);
+  return d;
+}
+
+// One builder per group (stability_vectors.cpp, stability_surface.cpp, stability_raster.cpp).
 void add_vector_cases(Catalogue&);       ///< "vectors": math normalizations, texCUBE stand-ins, the cube map
 void add_cube_cases(Catalogue&);         ///< "cube": face selection ties, the documented rule
 void add_heightfield_cases(Catalogue&);  ///< "heightfield": height field -> normal map

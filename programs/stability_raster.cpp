@@ -244,11 +244,8 @@ void add_raster_cases(Catalogue& cat) {
   // 1/64 px covers the 8-bit sub-pixel snap (<= 1/512 px per vertex) plus float interpolation.
   constexpr double kGeo = 1.0 / 64;
   auto add = [&](std::string label, Tri t, RasterExpect ex, std::string extra = "") {
-    CaseDef d;
-    d.c.name = "raster/" + label + "/pipeline-draw";
-    d.c.group = "raster";
-    d.c.input = describe(t) + (extra.empty() ? "" : "; " + extra);
-    d.c.method = "cgp::Pipeline::draw (64x64, simd lanes)";
+    CaseDef d = new_case("raster", label, "pipeline-draw", describe(t) + (extra.empty() ? "" : "; " + extra),
+                          "cgp::Pipeline::draw (64x64, simd lanes)");
     std::string text = std::string("no non-finite pixel; ") + counter_name(ex.counter);
     if (ex.covered >= 0) text += "; " + std::to_string(ex.covered) + " px covered";
     if (ex.max_covered >= 0) text += "; at most " + std::to_string(ex.max_covered) + " px covered";

@@ -383,11 +383,8 @@ void add_heightfield_cases(Catalogue& cat) {
   for (auto& hc : height_cases()) {
     auto shared = std::make_shared<HeightCase>(std::move(hc));
     {
-      CaseDef d;
-      d.c.name = "heightfield/" + shared->label + "/normals_from_height";
-      d.c.group = "heightfield";
-      d.c.input = shared->input;
-      d.c.method = "normals_from_height (" + std::string(tex::to_string(shared->opt.kernel)) + ")";
+      CaseDef d = new_case("heightfield", shared->label, "normals_from_height", shared->input,
+                            "normals_from_height (" + std::string(tex::to_string(shared->opt.kernel)) + ")");
       d.c.expect = accurate(2 * kUlp * kDegPerRad, "deg",
                             "every normal finite and unit (|len-1| <= 3e-7), within 2 ulp of the double normal of the "
                             "kernel's gradient");
@@ -396,11 +393,8 @@ void add_heightfield_cases(Catalogue& cat) {
     }
     {
       // RGB8: each channel rounded to 1/255, so n is off by <= 1/255 per component: <= 0.4 deg.
-      CaseDef d;
-      d.c.name = "heightfield/" + shared->label + "/make_normal_map-rgb8";
-      d.c.group = "heightfield";
-      d.c.input = shared->input;
-      d.c.method = "make_normal_map rgb8 + normal_average mips";
+      CaseDef d = new_case("heightfield", shared->label, "make_normal_map-rgb8", shared->input,
+                            "make_normal_map rgb8 + normal_average mips");
       d.c.expect = accurate(0.4, "deg", "every texel of every level finite in [0, 1]; level 0 within RGB8 rounding");
       d.measure = [shared] { return measure_normal_map(*shared, tex::Format::RGB8); };
       cat.push_back(std::move(d));
@@ -411,11 +405,9 @@ void add_heightfield_cases(Catalogue& cat) {
 void add_tangent_cases(Catalogue& cat) {
   for (auto& tc : tangent_cases()) {
     auto shared = std::make_shared<TangentCase>(std::move(tc));
-    CaseDef d;
-    d.c.name = "tangent/" + shared->label + "/compute_tangents";
-    d.c.group = "tangent";
-    d.c.input = shared->input + "; cond(J) = " + num(shared->cond);
-    d.c.method = "compute_tangents (§8.4)";
+    CaseDef d = new_case("tangent", shared->label, "compute_tangents",
+                         shared->input + "; cond(J) = " + num(shared->cond),
+                          "compute_tangents (§8.4)");
     const std::string counters = "report: degenerate " + std::to_string(shared->degenerate) + ", fallback " +
                                  std::to_string(shared->fallback) + ", split " + std::to_string(shared->split);
     const bool has_ref = shared->tangent_ref != vec3{0, 0, 0};
@@ -452,11 +444,9 @@ void add_lighting_cases(Catalogue& cat) {
       const std::string form = ramp ? "C8_5f_bumpSurfShadowRamp" : "C8_5f_bumpSurfShadowStep";
       auto add = [&](const std::string& label, float x, float y, float z, Expectation e,
                      std::function<bool(float)> documented_check) {
-        CaseDef d;
-        d.c.name = "lighting/" + label + "/" + (ramp ? "ramp" : "step") + "/" + m.label;
-        d.c.group = "lighting";
-        d.c.input = "lightDir " + vec(x, y, z) + ", N = normalize(0.5, 0, 1)";
-        d.c.method = form + " with " + m.label;
+        CaseDef d = new_case("lighting", label, std::string(ramp ? "ramp" : "step") + "/" + m.label,
+                      "lightDir " + vec(x, y, z) + ", N = normalize(0.5, 0, 1)",
+                              form + " with " + m.label);
         d.c.expect = std::move(e);
         d.measure = [setup, ramp, mlabel = m.label, x, y, z, documented_check] {
           const float got = ramp ? run_lighting<C8_5f_bumpSurfShadowRamp>(*setup, mlabel, x, y, z)
@@ -523,11 +513,9 @@ void add_lighting_cases(Catalogue& cat) {
   };
   for (const auto& s : scalars)
     for (bool lanes : {false, true}) {
-      CaseDef d;
-      d.c.name = "lighting/" + s.label + "/" + (lanes ? "simd-lanes" : "float");
-      d.c.group = "lighting";
-      d.c.input = s.label;
-      d.c.method = std::string(s.is_pow ? "cg::pow" : "cg::saturate") + (lanes ? " (SimdLanes, every lane)" : " (float)");
+      CaseDef d = new_case("lighting", s.label, (lanes ? "simd-lanes" : "float"), s.label,
+                            std::string(s.is_pow ? "cg::pow" : "cg::saturate") +
+                                (lanes ? " (SimdLanes, every lane)" : " (float)"));
       d.c.expect = accurate(0, "abs",
                             "exactly " + num(s.want) + (s.is_pow ? " (C pow rules)" : " (saturate: NaN -> 0, documented)"));
       d.measure = [s, lanes] {

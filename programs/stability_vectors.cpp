@@ -381,11 +381,8 @@ void add_vector_cases(Catalogue& cat) {
   for (const auto& in : vector_inputs())
     for (const auto& m : ms) {
       const Outcome o = claim(m.label, in);
-      CaseDef d;
-      d.c.name = "vectors/" + in.label + "/" + m.label;
-      d.c.group = "vectors";
-      d.c.input = vec(in.x, in.y, in.z);
-      d.c.method = m.label;
+      CaseDef d = new_case("vectors", in.label, m.label, vec(in.x, in.y, in.z),
+                            m.label);
       d.c.expect = o == Outcome::Accurate ? accurate(m.angle_deg, "deg", outcome_text(o, m))
                    : o == Outcome::Bounded ? robust(outcome_text(o, m), "deg")
                                            : documented(outcome_text(o, m));
@@ -402,11 +399,8 @@ void add_cube_cases(Catalogue& cat) {
     const std::string text = std::string("face ") + kFaceNames[want] + " (documented tie rule z, y, x)";
     // 1. tex::cube_face_coord, the function the sampler documents.
     {
-      CaseDef d;
-      d.c.name = "cube/" + in.label + "/cube_face_coord";
-      d.c.group = "cube";
-      d.c.input = vec(in.x, in.y, in.z);
-      d.c.method = "cube_face_coord";
+      CaseDef d = new_case("cube", in.label, "cube_face_coord", vec(in.x, in.y, in.z),
+                            "cube_face_coord");
       d.c.expect = accurate(0, "face", text + ", s and t finite in [0, 1]");
       d.measure = [in, want] {
         const tex::CubeCoord cc = tex::cube_face_coord(in.x, in.y, in.z);
@@ -421,11 +415,8 @@ void add_cube_cases(Catalogue& cat) {
     }
     // 2. The real sampler (fast path on a 16-lane batch and the scalar call) on a face-id cube.
     {
-      CaseDef d;
-      d.c.name = "cube/" + in.label + "/sampleCube-face-id";
-      d.c.group = "cube";
-      d.c.input = vec(in.x, in.y, in.z);
-      d.c.method = "sampleCube (1x1 face-id cube, nearest; n = 1 and n = 16)";
+      CaseDef d = new_case("cube", in.label, "sampleCube-face-id", vec(in.x, in.y, in.z),
+                            "sampleCube (1x1 face-id cube, nearest; n = 1 and n = 16)");
       d.c.expect = accurate(0, "face", text + " in both calls");
       d.measure = [in, want, ids] {
         tex::SamplerCube s;
