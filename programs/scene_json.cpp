@@ -185,7 +185,8 @@ class PositionIndex {
       if (c == ' ' || c == '\t' || c == '\n' || c == '\r') {
         ++i_;
       } else if (c == '/' && i_ + 1 < text_.size() && text_[i_ + 1] == '/') {
-        while (!at_end() && text_[i_] != '\n') ++i_;
+        // As nlohmann's lexer: a line comment ends at LF or CR.
+        while (!at_end() && text_[i_] != '\n' && text_[i_] != '\r') ++i_;
       } else if (c == '/' && i_ + 1 < text_.size() && text_[i_ + 1] == '*') {
         size_t end = text_.find("*/", i_ + 2);
         i_ = end == std::string_view::npos ? text_.size() : end + 2;
@@ -264,7 +265,7 @@ class PositionIndex {
       std::set<std::string> seen;
       skip_ws();
       while (!at_end() && text_[i_] != '}') {
-        size_t key_offset = i_;
+        const size_t key_offset = i_;
         if (text_[i_] != '"') return;  // not reached for text nlohmann accepted
         std::string key = string_token();
         std::string child = path + "/" + key;
@@ -280,18 +281,21 @@ class PositionIndex {
         skip_ws();
         if (!at_end() && text_[i_] == ',') ++i_;
         skip_ws();
+        if (i_ == key_offset) return;  // no progress: not JSON nlohmann accepted; stop, never loop
       }
       ++i_;
     } else if (c == '[') {
       ++i_;
       skip_ws();
       for (int n = 0; !at_end() && text_[i_] != ']'; ++n) {
+        const size_t element_offset = i_;
         std::string child = path + "/" + std::to_string(n);
-        offsets_[child] = i_;
+        offsets_[child] = element_offset;
         value(child);
         skip_ws();
         if (!at_end() && text_[i_] == ',') ++i_;
         skip_ws();
+        if (i_ == element_offset) return;  // no progress (see above)
       }
       ++i_;
     } else if (c == '"') {
@@ -661,6 +665,13 @@ json to_json(const Scene& s) {
 namespace {
 
 Scene parse_scene(std::string_view text, const std::string& filename, const fs::path* resolve_dir) {
+  // JSON text cannot hold a NUL byte, and nlohmann's lexer would take one as the end of the input
+  // (so a file cut by a NUL would be read as its first part). Refuse it by its position.
+  if (auto nul = text.find('\0'); nul != std::string_view::npos) {
+    TextPosition p = text_position(text, nul);
+    throw SceneError(filename + ":" + std::to_string(p.line) + ":" + std::to_string(p.column) +
+                     ": invalid JSON: a NUL byte (is this a binary file?)");
+  }
   json root;
   try {
     root = json::parse(text.begin(), text.end(), nullptr, /*allow_exceptions=*/true, /*ignore_comments=*/true);

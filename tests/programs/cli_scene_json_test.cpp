@@ -210,6 +210,28 @@ TEST(CliSceneJson, InvalidJsonHasLineAndColumn) {
   EXPECT_NE(e.find("scene.json:1:1: invalid JSON"), std::string::npos) << e;
 }
 
+TEST(CliSceneJson, NulBytesAreRefusedByPosition) {
+  // nlohmann's lexer takes a NUL as the end of input: "{}\0garbage" would otherwise be read as "{}".
+  std::string e = error_of(std::string("{\n  \"width\": 64\0, \"x\": 1}", 21));
+  EXPECT_NE(e.find("scene.json:2:14: invalid JSON: a NUL byte"), std::string::npos) << e;
+  e = error_of(std::string("{}\0", 3));
+  EXPECT_NE(e.find("scene.json:1:3: invalid JSON: a NUL byte"), std::string::npos) << e;
+}
+
+TEST(CliSceneJson, LineCommentsEndAtCarriageReturn) {
+  // As in nlohmann's lexer, a // comment ends at CR as well as LF (old Mac line ends). The key
+  // positions must follow the same rule: this input once made the position index loop forever
+  // (found by fuzz_scene_json).
+  Scene s = cgprog::scene_from_json("// c\r{\"width\": 64}", "cr.json");
+  EXPECT_EQ(s.width, 64);
+  std::string e = error_of("// c\r{\"widht\": 64}");
+  EXPECT_NE(e.find("unknown key 'widht'"), std::string::npos) << e;
+  e = error_of("//\r\"\"");
+  EXPECT_NE(e.find("must hold a JSON object"), std::string::npos) << e;
+  e = error_of("//\r[\"f\", {\"a\": [1, 2]}, 3]");
+  EXPECT_NE(e.find("must hold a JSON object"), std::string::npos) << e;
+}
+
 TEST(CliSceneJson, NumbersMustBeFiniteAndFit) {
   EXPECT_NE(error_of("{\n\"ambient\": 1e999}").find("scene.json:2:12: number overflow"), std::string::npos);
   EXPECT_NE(error_of("{\"ambient\": -1e39}").find("too large for a float"), std::string::npos);
