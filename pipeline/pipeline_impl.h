@@ -181,6 +181,10 @@ void Pipeline<VP, FP>::draw(Framebuffer& fb, const RasterState& state, std::span
   t0 = std::chrono::steady_clock::now();
   detail::TriangleSetup<K> su(fb, state);
   const size_t nv = vertices.size();
+  {
+    const size_t elements = indices.empty() ? nv : indices.size();  // triangles before clipping:
+    su.reserve(state.topology == Topology::Triangles ? elements / 3 : elements);  // n/3, else <= n
+  }
   detail::assemble(state.topology, nv, indices, [&](uint32_t a, uint32_t b, uint32_t c) {
     if (a >= nv || b >= nv || c >= nv) {
       ++st.triangles_in;

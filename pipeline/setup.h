@@ -91,6 +91,14 @@ class TriangleSetup {
   std::vector<SetupTri<K>>& tris() { return tris_; }
   const std::vector<SetupTri<K>>& tris() const { return tris_; }
 
+  /// Room for about `triangles` triangles before the first add (a hint, capped at 2^20: a
+  /// draw's setup never reallocates and copies its triangles mid-way in the common case).
+  void reserve(size_t triangles) {
+    triangles = std::min<size_t>(triangles, size_t(1) << 20);
+    tris_.reserve(triangles);
+    pairs_.reserve(2 * triangles);
+  }
+
   /// One assembled triangle: three vertices of S floats (clip position, then K varyings).
   void add(const float* v0, const float* v1, const float* v2, FrameStats& st) {
     ++st.triangles_in;

@@ -447,8 +447,9 @@ int run_profile(const ProfileOptions& opt) {
 
   const fs::path dir = opt.out_dir;
   std::error_code ec;
-  fs::create_directories(dir / "img", ec);
-  if (ec) throw tex::Error("cannot create output folder '" + (dir / "img").string() + "': " + ec.message());
+  const fs::path make = opt.images ? dir / "img" : dir;
+  fs::create_directories(make, ec);
+  if (ec) throw tex::Error("cannot create output folder '" + make.string() + "': " + ec.message());
 
   const int all_threads = opt.threads < 0 ? cgp::default_thread_count() : opt.threads;
   std::vector<SceneResult> results;
@@ -570,8 +571,8 @@ int run_profile(const ProfileOptions& opt) {
             const auto c = heat(e);
             std::copy(c.begin(), c.end(), &img[(static_cast<size_t>(y) * p.w + x) * 3]);
           }
-        const std::string file = safe_name(sr.scene + "_" + m.label + "_" + sites[k]) + ".png";
-        tex::write_png8((dir / "img" / file).string(), p.w, p.h, 3, img.data(), true);
+        const std::string file = opt.images ? safe_name(sr.scene + "_" + m.label + "_" + sites[k]) + ".png" : "";
+        if (opt.images) tex::write_png8((dir / "img" / file).string(), p.w, p.h, 3, img.data(), true);
         mr.heatmaps.push_back(file);
       }
 
@@ -657,8 +658,10 @@ int run_profile(const ProfileOptions& opt) {
         mr.image_share = double(differ) / (double(W) * H);
         const double mse = sq / (3.0 * W * H);
         mr.psnr = mse > 0 ? 10.0 * std::log10(255.0 * 255.0 / mse) : INFINITY;
-        mr.diff_image = safe_name(sr.scene + "_" + m.label) + "_diff.png";
-        tex::write_png8((dir / "img" / mr.diff_image).string(), p.w, p.h, 3, img.data(), true);
+        if (opt.images) {
+          mr.diff_image = safe_name(sr.scene + "_" + m.label) + "_diff.png";
+          tex::write_png8((dir / "img" / mr.diff_image).string(), p.w, p.h, 3, img.data(), true);
+        }
       }
       if (opt.timing) {
         for (int threads : {1, all_threads}) {
@@ -723,7 +726,7 @@ int run_profile(const ProfileOptions& opt) {
       for (size_t k = 0; k < sr.sites.size(); ++k) {
         jm["sites"][sr.sites[k]] = {{"angular_error_deg", to_json(mr.angular[k])},
                                     {"length_error", to_json(mr.length[k])},
-                                    {"heatmap", "img/" + mr.heatmaps[k]}};
+                                    {"heatmap", mr.heatmaps[k].empty() ? json() : json("img/" + mr.heatmaps[k])}};
         csv << sr.scene << ',' << mr.method.label << ',' << sr.sites[k] << ',' << fmt(mr.angular[k].max, 9) << ','
             << fmt(mr.angular[k].mean, 9) << ',' << fmt(mr.angular[k].rms, 9) << ',' << fmt(mr.angular[k].p99, 9)
             << ',' << fmt(mr.angular[k].p999, 9) << ',' << fmt(mr.length[k].max, 9) << ','
@@ -736,7 +739,7 @@ int run_profile(const ProfileOptions& opt) {
       }
       jm["image"] = {{"max_levels", mr.image_max}, {"mean_levels", mr.image_mean},
                      {"share_differ", mr.image_share}, {"psnr_db", std::isfinite(mr.psnr) ? json(mr.psnr) : json("inf")},
-                     {"diff_image", "img/" + mr.diff_image}};
+                     {"diff_image", mr.diff_image.empty() ? json() : json("img/" + mr.diff_image)}};
       jm["frame_ns_per_fragment"] = {{"threads_1", to_json(mr.frame_ns_1)}, {"threads_all", to_json(mr.frame_ns_all)}};
       jm["normalize_ns_per_vector"] = to_json(mr.normalize_ns);
       jm["ratio_to_math_float"] = {{"frame_threads_1", to_json(mr.frame_ratio_1)},
@@ -854,7 +857,12 @@ int run_profile(const ProfileOptions& opt) {
         << fmt(mr.texels_per_vector, 3) << "</td><td>" << fmt(mr.bytes_per_vector, 3) << "</td><td>"
         << (mr.instructions_per_vector >= 0 ? fmt(mr.instructions_per_vector, 4) : "n/a") << "</td></tr>\n";
     }
-    h << "</table>\n<details><summary>Error heat maps (angular error per pixel, log scale 1e-4&#176; blue &#8594; "
+    h << "</table>\n";
+    if (!opt.images) {
+      h << "<p>Heat maps and difference images were not written (--no-images).</p>\n";
+      continue;
+    }
+    h << "<details><summary>Error heat maps (angular error per pixel, log scale 1e-4&#176; blue &#8594; "
          "10&#176; yellow, max-pooled) and colour difference against the reference (&times;16)</summary>\n";
     for (const auto& mr : sr.methods) {
       h << "<div>";
@@ -893,6 +901,7 @@ void add_profile_command(CLI::App& app) {
   cmd->add_option("--repeats", opt->repeats, "Timed frames per method and thread count")->check(CLI::Range(1, 1000));
   cmd->add_option("--threads", opt->threads, "Thread count for the 'all threads' timings (-1: every core)");
   cmd->add_option("-o,--output", opt->out_dir, "Output folder (profile.json, profile.csv, index.html)");
+  cmd->add_flag("!--no-images", opt->images, "Write no heat maps or difference images (JSON, CSV and HTML only)");
   auto max_memory = std::make_shared<std::string>();
   cmd->add_option("--max-memory", *max_memory,
                   "Refuse a scene estimated to need more: 8G, 512M, 0 = no limit (default min(8G, 3/4 of RAM))");

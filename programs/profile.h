@@ -46,6 +46,7 @@ struct ProfileOptions {
   std::string out_dir = "cgpipe-profile";
   bool progress = false;            ///< progress lines on stderr
   bool timing = true;               ///< false: errors only (tests)
+  bool images = true;               ///< false: no heat maps or difference images (--no-images)
   /// Refuse (SceneError, before a scene allocates) when its estimated memory exceeds this many bytes;
   /// 0: no limit. The CLI's default is default_memory_limit() (programs/limits.h).
   uint64_t max_memory = 0;

@@ -13,7 +13,12 @@ set_target_properties(cgpipe_textures PROPERTIES EXPORT_NAME textures)  # cgpipe
 target_include_directories(cgpipe_textures PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/cgpipe>)
-target_link_libraries(cgpipe_textures PUBLIC cgpipe_pipeline PRIVATE PkgConfig::OIIO $<BUILD_INTERFACE:cgpipe_flags>)
+target_link_libraries(cgpipe_textures PUBLIC cgpipe_pipeline PRIVATE $<BUILD_INTERFACE:cgpipe_flags>)
+if(CGPIPE_IMAGE_IO)
+  target_link_libraries(cgpipe_textures PRIVATE PkgConfig::OIIO)
+else()
+  set_source_files_properties(image_io.cpp PROPERTIES COMPILE_DEFINITIONS CGPIPE_HAVE_OIIO=0)
+endif()
 install(TARGETS cgpipe_textures EXPORT cgpipeTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cgpipe/textures
         FILES_MATCHING PATTERN "*.h")

@@ -3,14 +3,23 @@
 // Writers: encode in memory with the ImageOutput chosen from the FINAL name's extension, write the
 // bytes to "<dir>/.<name>.XXXXXX.tmp" (mkstemps), then rename() it over the destination; on any
 // failure the temporary file is removed and the destination is left as it was.
+//
+// Built with CGPIPE_IMAGE_IO=OFF (CGPIPE_HAVE_OIIO 0: a static build for a machine without
+// OpenImageIO, e.g. the thread-scaling bench), every reader and writer throws Error naming the file
+// and the option; the temporary-file registry is the same either way.
 #include "textures/image_io.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#ifndef CGPIPE_HAVE_OIIO
+#define CGPIPE_HAVE_OIIO 1
+#endif
+#if CGPIPE_HAVE_OIIO
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
+#endif
 
 #include <algorithm>
 #include <atomic>
@@ -46,6 +55,7 @@ constexpr size_t kTempPathMax = 4096;
 std::atomic<int> g_temp_state[kTempSlots];
 char g_temp_path[kTempSlots][kTempPathMax];
 
+#if CGPIPE_HAVE_OIIO
 /// Removes the temporary on scope exit unless released, and keeps it registered meanwhile.
 struct TemporaryGuard {
   std::string path;
@@ -272,6 +282,24 @@ void write_exr(const std::string& path, int width, int height, const std::vector
   spec.attribute("compression", "zip");
   write_atomic(path, spec, OIIO::TypeDesc::FLOAT, buf.data(), bottom_up);
 }
+
+#else  // !CGPIPE_HAVE_OIIO
+
+}  // namespace
+
+namespace {
+constexpr const char* kNoImageIo = "cgpipe was built without OpenImageIO (CGPIPE_IMAGE_IO=OFF)";
+}  // namespace
+
+ImageInfo read_image_info(const std::string& path, const ReadLimits&) { read_error(path, kNoImageIo); }
+ImageData read_image(const std::string& path, const ReadLimits&) { read_error(path, kNoImageIo); }
+void write_png8(const std::string& path, int, int, int, const uint8_t*, bool) { write_error(path, kNoImageIo); }
+void write_png16(const std::string& path, int, int, int, const uint16_t*, bool) { write_error(path, kNoImageIo); }
+void write_exr(const std::string& path, int, int, const std::vector<ExrLayer>&, bool, ExrPixel) {
+  write_error(path, kNoImageIo);
+}
+
+#endif  // CGPIPE_HAVE_OIIO
 
 void register_temporary(const std::string& path) {
   if (path.size() >= kTempPathMax) return;

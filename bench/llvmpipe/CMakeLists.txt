@@ -3,6 +3,13 @@
 find_package(PkgConfig REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
+
+# cgpipe_threads: cgpipe's thread scaling on the same scenes and frame loop; no OSMesa, no
+# OpenImageIO, so the `static` preset can build it for another machine.
+add_executable(cgpipe_threads cgpipe_threads.cpp cgpipe_side.cpp)
+target_link_libraries(cgpipe_threads PRIVATE cgpipe_programs nlohmann_json::nlohmann_json CLI11::CLI11
+                      $<BUILD_INTERFACE:cgpipe_flags>)
+
 pkg_check_modules(OSMESA IMPORTED_TARGET osmesa)
 if(NOT OSMESA_FOUND)
   message(STATUS "bench/llvmpipe: OSMesa not found (apt-get install libosmesa6-dev); cgpipe_vs_llvmpipe not built")

@@ -34,37 +34,20 @@
 #include "cgpipe_side.h"
 #include "gl_reference.h"
 #include "image_compare.h"
+#include "summary.h"
 
 extern char** environ;
 
 namespace {
 
 using json = nlohmann::json;
-using Clock = std::chrono::steady_clock;
+using lpbench::Clock;
 namespace fs = std::filesystem;
 
-double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+using lpbench::ms_since;
+using lpbench::Summary;
+using lpbench::summarize;
 
-struct Summary {
-  double median = 0, min = 0, max = 0, p25 = 0, p75 = 0;
-};
-Summary summarize(std::vector<double> v) {
-  Summary s;
-  if (v.empty()) return s;
-  std::sort(v.begin(), v.end());
-  auto q = [&](double f) {
-    const double x = f * static_cast<double>(v.size() - 1);
-    const size_t i = static_cast<size_t>(x);
-    const double t = x - static_cast<double>(i);
-    return i + 1 < v.size() ? v[i] * (1 - t) + v[i + 1] * t : v[i];
-  };
-  s.median = q(0.5);
-  s.p25 = q(0.25);
-  s.p75 = q(0.75);
-  s.min = v.front();
-  s.max = v.back();
-  return s;
-}
 json to_json(const Summary& s) {
   return {{"median", s.median}, {"min", s.min}, {"max", s.max}, {"p25", s.p25}, {"p75", s.p75}};
 }

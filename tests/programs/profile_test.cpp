@@ -107,6 +107,37 @@ TEST(Profile, WritesEveryRowAndFile) {
   }
 }
 
+TEST(Profile, NoImagesWritesTheSameFiguresWithoutImages) {
+  const fs::path dir = temp_dir("profile-noimg");
+  cgprog::ProfileOptions o;
+  o.scenes = {"wall"};
+  o.size = 96;
+  o.timing = false;
+  o.images = false;
+  o.methods = cgprog::parse_methods("cube:32:linear:rgb8:toolkit,math:half");
+  o.out_dir = dir.string();
+  ASSERT_EQ(cgprog::run_profile(o), 2);
+  EXPECT_FALSE(fs::exists(dir / "img"));
+  const json r = json::parse(slurp(dir / "profile.json"));
+  const json& with = small().report["scenes"][0]["methods"];
+  const json& without = r["scenes"][0]["methods"];
+  ASSERT_EQ(without.size(), 2u);
+  int compared = 0;
+  for (const auto& m : without) {
+    EXPECT_TRUE(m["sites"]["lightDir"]["heatmap"].is_null());
+    EXPECT_TRUE(m["image"]["diff_image"].is_null());
+    // The error figures do not depend on whether images are written (same scene, size, method).
+    for (const auto& w : with)
+      if (w["method"] == m["method"]) {
+        ++compared;
+        EXPECT_EQ(w["sites"]["lightDir"]["angular_error_deg"], m["sites"]["lightDir"]["angular_error_deg"]);
+      }
+  }
+  EXPECT_EQ(compared, 2);
+  EXPECT_NE(slurp(dir / "index.html").find("--no-images"), std::string::npos);
+  EXPECT_EQ(slurp(dir / "index.html").find("data:image/png"), std::string::npos);
+}
+
 TEST(Profile, ErrorsRankAsTheirPrecision) {
   const auto& p = small();
   for (const auto& s : p.report["scenes"]) {

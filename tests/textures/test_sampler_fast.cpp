@@ -106,6 +106,35 @@ TEST(SamplerFast, Matches2DReferenceBitForBit) {
   EXPECT_GT(fast_runs, 600);  // the fast path was taken (3 textures x 6 x 2 x 4 x 2 x 5, less NPOT repeat)
 }
 
+TEST(SamplerFast, EveryByteDecodesAsItsDivisionBy255) {
+  // A 256x1 RGBA8 texture whose texel i holds (i, 255 - i, i * 7 mod 256, 128 + i / 2): NEAREST and
+  // LINEAR lookups at the texel centres return the byte / 255.0f exactly on the fast path (16
+  // lanes), as the reference path's kUnorm8 table does (GL: unorm c / (2^8 - 1)).
+  std::vector<uint8_t> d(256 * 4);
+  for (int i = 0; i < 256; ++i) {
+    d[4 * i + 0] = static_cast<uint8_t>(i);
+    d[4 * i + 1] = static_cast<uint8_t>(255 - i);
+    d[4 * i + 2] = static_cast<uint8_t>((i * 7) & 255);
+    d[4 * i + 3] = static_cast<uint8_t>(128 + i / 2);
+  }
+  const tex::Texture2D texture(tex::Format::RGBA8, 256, 1, d);
+  std::vector<float> s(256), t(256, 0.5f);
+  for (int i = 0; i < 256; ++i) s[static_cast<size_t>(i)] = (static_cast<float>(i) + 0.5f) / 256.0f;
+  for (Filter f : {Filter::Nearest, Filter::Linear}) {
+    tex::Sampler2D smp{.texture = &texture};
+    smp.state = {.min_filter = f, .mag_filter = f, .wrap_s = Wrap::ClampToEdge, .wrap_t = Wrap::ClampToEdge};
+    ASSERT_TRUE(tex::detail::fast_path_applies(smp));
+    std::vector<float> out(4 * 256);
+    tex::sample2D(smp, s.data(), t.data(), 256, out.data(), 0.0f);
+    for (int c = 0; c < 4; ++c)  // out is SoA: channel c of lane i at out[c * n + i]
+      for (int i = 0; i < 256; ++i) {
+        const uint8_t byte = d[static_cast<size_t>(4 * i + c)];
+        const float want = static_cast<float>(byte) / 255.0f, got = out[static_cast<size_t>(c * 256 + i)];
+        ASSERT_EQ(std::memcmp(&got, &want, 4), 0) << "byte " << int(byte) << " gave " << got;
+      }
+  }
+}
+
 TEST(SamplerFast, MatchesCubeReferenceBitForBit) {
   std::mt19937 rng(5);
   const tex::TextureCube plain = tex::make_normalization_cube(16);
