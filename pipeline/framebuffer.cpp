@@ -16,29 +16,49 @@ Framebuffer::Framebuffer(int width, int height, FramebufferFormat format)
     throw Error("framebuffer size " + std::to_string(width) + "x" + std::to_string(height) +
                 " is invalid: each side must be 1.." + std::to_string(kMaxFramebufferSize));
   const size_t n = static_cast<size_t>(width) * static_cast<size_t>(height);
-  rgba8_.assign(n * 4, 0);
-  if (format.depth) depth_.assign(n, 1.0f);
-  if (format.float_color) rgba32f_.assign(n * 4, 0.0f);
+  // Uninitialised (CacheAlignedAllocator); the recorded clear_ (0, depth 1) is written first.
+  rgba8_.resize(n * 4);
+  if (format.depth) depth_.resize(n);
+  if (format.float_color) rgba32f_.resize(n * 4);
+}
+Framebuffer::Framebuffer(const Framebuffer& o)
+    : width_(o.width_), height_(o.height_), format_(o.format_), pending_(false), clear_(o.clear_) {
+  o.resolve();  // copy written values, never uninitialised planes
+  rgba8_ = o.rgba8_;
+  depth_ = o.depth_;
+  rgba32f_ = o.rgba32f_;
+}
+Framebuffer& Framebuffer::operator=(const Framebuffer& o) {
+  if (this != &o) *this = Framebuffer(o);
+  return *this;
 }
 int Framebuffer::width() const { return width_; }
 int Framebuffer::height() const { return height_; }
 const FramebufferFormat& Framebuffer::format() const { return format_; }
-const uint8_t* Framebuffer::rgba8() const { return rgba8_.data(); }
-uint8_t* Framebuffer::rgba8() { return rgba8_.data(); }
-const float* Framebuffer::depth() const { return depth_.empty() ? nullptr : depth_.data(); }
-float* Framebuffer::depth() { return depth_.empty() ? nullptr : depth_.data(); }
-const float* Framebuffer::rgba32f() const { return rgba32f_.empty() ? nullptr : rgba32f_.data(); }
-float* Framebuffer::rgba32f() { return rgba32f_.empty() ? nullptr : rgba32f_.data(); }
+const uint8_t* Framebuffer::rgba8() const { return resolve(), rgba8_.data(); }
+uint8_t* Framebuffer::rgba8() { return resolve(), rgba8_.data(); }
+const float* Framebuffer::depth() const { return resolve(), depth_.empty() ? nullptr : depth_.data(); }
+float* Framebuffer::depth() { return resolve(), depth_.empty() ? nullptr : depth_.data(); }
+const float* Framebuffer::rgba32f() const { return resolve(), rgba32f_.empty() ? nullptr : rgba32f_.data(); }
+float* Framebuffer::rgba32f() { return resolve(), rgba32f_.empty() ? nullptr : rgba32f_.data(); }
 
 void Framebuffer::clear(const cg::float4_t<float>& color, float depth) {
   const float c[4] = {color.x, color.y, color.z, color.w};
-  uint8_t b[4];
-  for (int i = 0; i < 4; ++i) b[i] = detail::to_unorm8(c[i]);
-  for (size_t i = 0; i < rgba8_.size(); i += 4) std::memcpy(&rgba8_[i], b, 4);
-  for (size_t i = 0; i < rgba32f_.size(); i += 4) std::memcpy(&rgba32f_[i], c, sizeof c);
+  for (int i = 0; i < 4; ++i) {
+    clear_.rgba8[i] = detail::to_unorm8(c[i]);
+    clear_.rgba32f[i] = c[i];
+  }
   // glClearDepth clamps to [0, 1]; NaN clears to 0 like the colour conversion.
-  const float d = std::isnan(depth) ? 0.0f : std::clamp(depth, 0.0f, 1.0f);
-  std::fill(depth_.begin(), depth_.end(), d);
+  clear_.depth = std::isnan(depth) ? 0.0f : std::clamp(depth, 0.0f, 1.0f);
+  pending_ = true;
+}
+
+void Framebuffer::resolve() const {
+  if (!pending_) return;
+  for (size_t i = 0; i < rgba8_.size(); i += 4) std::memcpy(&rgba8_[i], clear_.rgba8, 4);
+  for (size_t i = 0; i < rgba32f_.size(); i += 4) std::memcpy(&rgba32f_[i], clear_.rgba32f, sizeof clear_.rgba32f);
+  std::fill(depth_.begin(), depth_.end(), clear_.depth);
+  pending_ = false;
 }
 
 uint64_t Framebuffer::hash() const {
@@ -50,6 +70,7 @@ uint64_t Framebuffer::hash() const {
       h *= 1099511628211ull;
     }
   };
+  resolve();
   mix(rgba8_.data(), rgba8_.size());
   mix(depth_.data(), depth_.size() * sizeof(float));
   return h;

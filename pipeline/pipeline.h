@@ -31,6 +31,7 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "cg_types.h"
@@ -85,9 +86,36 @@ struct CacheAlignedAllocator {
   CacheAlignedAllocator(const CacheAlignedAllocator<U>&) noexcept {}  // NOLINT: rebinding
   T* allocate(size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), kAlign)); }
   void deallocate(T* p, size_t) noexcept { ::operator delete(p, kAlign); }
+  /// Elements are left uninitialised: a new plane is never read before a clear has written it
+  /// (Framebuffer's constructor records one), and leaving it untouched saves a pass over memory
+  /// and lets the pages be first touched by the threads that render them.
+  template <class U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... A>
+  void construct(U* p, A&&... a) {
+    ::new (static_cast<void*>(p)) U(std::forward<A>(a)...);
+  }
   template <class U>
   bool operator==(const CacheAlignedAllocator<U>&) const noexcept { return true; }
 };
+
+/// The values a clear writes: RGBA8 colour, RGBA32F colour and depth.
+struct ClearValue {
+  uint8_t rgba8[4] = {0, 0, 0, 0};
+  float rgba32f[4] = {0, 0, 0, 0};
+  float depth = 1.0f;
+};
+/// The planes of a framebuffer as a draw writes them, and the clear the draw must write first
+/// (null when none is pending). Only Pipeline::draw uses this (pipeline_impl.h).
+struct DrawTarget {
+  uint8_t* rgba8;
+  float* rgba32f;  ///< null without a float colour buffer
+  float* depth;    ///< null without a depth buffer
+  const ClearValue* clear;
+};
+struct FramebufferDraw;
 }  // namespace detail
 
 /// Rows are stored bottom-up as GL window coordinates: row 0 is y = 0, the bottom of the image.
@@ -98,8 +126,17 @@ class Framebuffer {
   int width() const;
   int height() const;
   const FramebufferFormat& format() const;
-  /// glClear: colour (0..1, clamped and rounded to RGBA8), depth.
+  Framebuffer(const Framebuffer&);
+  Framebuffer& operator=(const Framebuffer&);
+  Framebuffer(Framebuffer&&) noexcept = default;
+  Framebuffer& operator=(Framebuffer&&) noexcept = default;
+  /// glClear: colour (0..1, clamped and rounded to RGBA8), depth. The clear is recorded, not
+  /// written: the next draw writes it tile by tile, in parallel and just before the tile is
+  /// shaded, and any access to the planes below writes it first (a new framebuffer starts with
+  /// a recorded clear to 0 and depth 1). What is read is the same either way.
   void clear(const cg::float4_t<float>& color, float depth = 1.0f);
+  /// The planes. Each access first writes a pending clear, so concurrent first reads of a
+  /// framebuffer just cleared need a lock (as clear and draw, which need exclusive access).
   const uint8_t* rgba8() const;     ///< width * height * 4
   uint8_t* rgba8();
   const float* depth() const;       ///< null without a depth buffer
@@ -109,12 +146,30 @@ class Framebuffer {
   float* rgba32f();                 ///< null without a float colour buffer
 
  private:
+  friend struct detail::FramebufferDraw;
+  void resolve() const;  ///< writes a pending clear into every plane
   int width_ = 0, height_ = 0;
   FramebufferFormat format_{};
-  std::vector<uint8_t, detail::CacheAlignedAllocator<uint8_t>> rgba8_;
-  std::vector<float, detail::CacheAlignedAllocator<float>> depth_;
-  std::vector<float, detail::CacheAlignedAllocator<float>> rgba32f_;
+  // Mutable: a pending clear is written on first access, also through the const accessors.
+  mutable std::vector<uint8_t, detail::CacheAlignedAllocator<uint8_t>> rgba8_;
+  mutable std::vector<float, detail::CacheAlignedAllocator<float>> depth_;
+  mutable std::vector<float, detail::CacheAlignedAllocator<float>> rgba32f_;
+  mutable bool pending_ = true;
+  detail::ClearValue clear_{};
 };
+
+namespace detail {
+struct FramebufferDraw {
+  /// The planes without writing a pending clear, which the caller takes over (it must write it
+  /// into every tile).
+  static DrawTarget take(Framebuffer& fb) {
+    const bool pending = fb.pending_;
+    fb.pending_ = false;
+    return {fb.rgba8_.data(), fb.rgba32f_.empty() ? nullptr : fb.rgba32f_.data(),
+            fb.depth_.empty() ? nullptr : fb.depth_.data(), pending ? &fb.clear_ : nullptr};
+  }
+};
+}  // namespace detail
 
 /// Named per-pixel float buffers filled during a draw: interpolated varyings (by the fragment
 /// Input's binding name) and values a program records. Rows bottom-up like the framebuffer.

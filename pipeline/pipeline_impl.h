@@ -107,6 +107,30 @@ inline double thread_cpu_ms() {
   return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
 }
 
+/// Writes a pending clear into one tile (clipped to the framebuffer), row by row from a
+/// prepared row of clear values: cache-hot for the shading that follows in the same job.
+template <int K>
+void clear_tile(const RasterShared<K>& sh, int tiles_x, uint32_t tile) {
+  const ClearValue& c = *sh.clear;
+  const int tx = static_cast<int>(tile % static_cast<uint32_t>(tiles_x));
+  const int ty = static_cast<int>(tile / static_cast<uint32_t>(tiles_x));
+  const int x0 = tx * kTileSize, x1 = std::min(x0 + kTileSize, sh.W);
+  const int y0 = ty * kTileSize, y1 = std::min(y0 + kTileSize, sh.H);
+  const size_t n = static_cast<size_t>(x1 - x0);
+  alignas(64) uint8_t row8[kTileSize * 4];
+  alignas(64) float row32[kTileSize * 4];
+  for (size_t i = 0; i < n; ++i) {
+    std::memcpy(&row8[4 * i], c.rgba8, 4);
+    std::memcpy(&row32[4 * i], c.rgba32f, sizeof c.rgba32f);
+  }
+  for (int y = y0; y < y1; ++y) {
+    const size_t p = static_cast<size_t>(y) * static_cast<size_t>(sh.W) + static_cast<size_t>(x0);
+    std::memcpy(sh.rgba8 + 4 * p, row8, 4 * n);
+    if (sh.rgba32f) std::memcpy(sh.rgba32f + 4 * p, row32, 4 * n * sizeof(float));
+    if (sh.depth_plane) std::fill_n(sh.depth_plane + p, n, c.depth);
+  }
+}
+
 template <class VP, class FP, class L, bool kDepth, bool kDump>
 void raster_tiles(const TriangleSetup<VaryingLayout<VP, FP>::K>& su,
                   const RasterShared<VaryingLayout<VP, FP>::K>& sh, const typename FP::Uniforms& fu,
@@ -116,15 +140,26 @@ void raster_tiles(const TriangleSetup<VaryingLayout<VP, FP>::K>& su,
   // threads writing horizontally adjacent tiles fight over the cache lines at the tile seam
   // (the hardware's adjacent-line prefetch included). The image does not depend on the order.
   const size_t S = static_cast<size_t>(std::max(2, pool ? pool->threads() : 1));
+  const size_t all = static_cast<size_t>(su.tiles_x()) * static_cast<size_t>(su.tiles_y());
   std::vector<uint32_t> tiles;
-  tiles.reserve(active.size());
+  tiles.reserve(sh.clear ? all : active.size());
   for (size_t s = 0; s < S; ++s)
     for (size_t i = s; i < active.size(); i += S) tiles.push_back(active[i]);
-  std::vector<FrameStats> per(tiles.size());
+  const size_t shaded = tiles.size();
+  if (sh.clear) {  // then every tile no triangle touches, to be cleared only
+    std::vector<uint8_t> is_active(all, 0);
+    for (uint32_t t : active) is_active[t] = 1;
+    for (size_t t = 0; t < all; ++t)
+      if (!is_active[t]) tiles.push_back(static_cast<uint32_t>(t));
+  }
+  std::vector<FrameStats> per(shaded);
   auto job = [&](int j) {
+    const uint32_t tile = tiles[static_cast<size_t>(j)];
+    if (sh.clear) clear_tile(sh, su.tiles_x(), tile);
+    if (static_cast<size_t>(j) >= shaded) return;
     const TextureCounters before = thread_texture_counters();
     TileRaster<VP, FP, L, kDepth, kDump> r(sh, fu, per[static_cast<size_t>(j)]);
-    r.run_tile(tiles[static_cast<size_t>(j)]);
+    r.run_tile(tile);
     const TextureCounters& after = thread_texture_counters();
     FrameStats& s = per[static_cast<size_t>(j)];
     for (int u = 0; u < TextureCounters::kUnits; ++u) {
@@ -198,11 +233,15 @@ void Pipeline<VP, FP>::draw(Framebuffer& fb, const RasterState& state, std::span
 
   // Tiles in parallel.
   t0 = std::chrono::steady_clock::now();
-  const bool depth = state.depth_test && fb.depth() != nullptr;  // GL: no depth buffer, no test
+  const bool depth = state.depth_test && fb.format().depth;  // GL: no depth buffer, no test
+  // The planes as they are: a pending clear is written by the tile jobs below (every tile, the
+  // empty ones too). A draw with no tile to shade leaves the clear pending.
+  const bool shade = !su.active_tiles().empty();
+  const detail::DrawTarget target = shade ? detail::FramebufferDraw::take(fb) : detail::DrawTarget{};
   detail::DumpShared dump;
-  detail::RasterShared<K> sh{&su, fb.rgba8(), fb.rgba32f(), depth ? fb.depth() : nullptr,
+  detail::RasterShared<K> sh{&su, target.rgba8, target.rgba32f, depth ? target.depth : nullptr,
                              fb.width(), fb.height(), state.depth_func, state.depth_write,
-                             options.dumps ? &dump : nullptr};
+                             options.dumps ? &dump : nullptr, target.clear, target.depth};
   size_t first_new = 0;
   if (options.dumps) {
     dump.d = options.dumps;
@@ -215,7 +254,7 @@ void Pipeline<VP, FP>::draw(Framebuffer& fb, const RasterState& state, std::span
         if (auto* b = dump.find_or_create(Layout::fname[j], Layout::fcomp[j]))
           dump.vars.push_back({b, Layout::offset[j], Layout::fcomp[j]});
   }
-  if (!su.active_tiles().empty()) {
+  if (shade) {
     if (options.lanes == LaneMode::Scalar)
       detail::raster_dispatch<VP, FP, cg::ScalarLanes<4>>(su, sh, fu, options.pool, st);
     else
@@ -257,7 +296,7 @@ template <class VP, class FP>
 Explanation Pipeline<VP, FP>::explain(const RasterState& state, const Framebuffer& fb, LaneMode lanes) {
   using Layout = detail::VaryingLayout<VP, FP>;
   Explanation e;
-  const bool depth = state.depth_test && fb.depth() != nullptr;
+  const bool depth = state.depth_test && fb.format().depth;
   const std::string size = std::to_string(fb.width()) + "x" + std::to_string(fb.height());
   e.stages.push_back("vertex fetch");
   e.stages.push_back("vertex program (1 vertex per call)");
@@ -275,14 +314,14 @@ Explanation Pipeline<VP, FP>::explain(const RasterState& state, const Framebuffe
                        (state.depth_write ? ", write on)" : ", write off)"));
   if (Layout::K > 0) e.stages.push_back("perspective-correct interpolation");
   e.stages.push_back("fragment program");
-  e.stages.push_back(fb.rgba32f() ? "colour write (RGBA8 and RGBA32F)" : "colour write (RGBA8)");
+  e.stages.push_back(fb.format().float_color ? "colour write (RGBA8 and RGBA32F)" : "colour write (RGBA8)");
   for (int j = 0; j < Layout::kInputs; ++j)
     e.varyings.push_back(std::string(Layout::fname[j]) + " (" + cg::semantic_name(Layout::fsem[j]) + ", " +
                          std::to_string(Layout::fcomp[j]) + (Layout::fcomp[j] == 1 ? " float)" : " floats)"));
   e.interpolated_floats = Layout::K;
   e.buffers.push_back("color RGBA8 " + size);
-  if (fb.rgba32f()) e.buffers.push_back("color RGBA32F " + size);
-  if (fb.depth()) e.buffers.push_back("depth D32F " + size + (depth ? "" : " (test off)"));
+  if (fb.format().float_color) e.buffers.push_back("color RGBA32F " + size);
+  if (fb.format().depth) e.buffers.push_back("depth D32F " + size + (depth ? "" : " (test off)"));
   e.lane_width = lanes == LaneMode::Scalar ? 4 : cg::kNativeLanes;
   e.lanes = lanes == LaneMode::Scalar ? "Scalar (4 lanes, reference)"
                                       : "Simd (" + std::to_string(cg::kNativeLanes) + " lanes)";

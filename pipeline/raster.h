@@ -166,11 +166,15 @@ struct RasterShared {
   const TriangleSetup<K>* setup;
   uint8_t* rgba8;
   float* rgba32f;
-  float* depth;
+  float* depth;  ///< null without a depth test
   int W, H;
   CompareFunc func;
   bool depth_write;
   DumpShared* dump;
+  /// A pending clear that every tile writes before it is shaded (null: none), and the depth
+  /// plane it clears (also without a depth test).
+  const ClearValue* clear = nullptr;
+  float* depth_plane = nullptr;
 };
 
 template <class VP, class FP, class L, bool kDepth, bool kDump>

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "pipeline/pipeline.h"
+#include "test_util.h"
 
 TEST(Framebuffer, RejectsBadSizesWithClearMessage) {
   try {
@@ -45,6 +46,54 @@ TEST(Framebuffer, ClearRoundsToNearestAndHashSeesChanges) {
   cgp::Framebuffer nodepth(8, 4);
   EXPECT_EQ(nodepth.depth(), nullptr);
   EXPECT_EQ(nodepth.rgba32f(), nullptr);
+}
+
+// A clear is recorded and written by the next draw's tile jobs (every tile, the ones no triangle
+// touches too) or by the first access: the result must equal a clear written at once.
+TEST(Framebuffer, RecordedClearEqualsAClearWrittenAtOnce) {
+  using testutil::win;
+  // 200 x 150: 4 x 3 tiles, the last column and row partial.
+  const int W = 200, H = 150;
+  cgp::Framebuffer fresh(W, H, {.depth = true, .float_color = true});  // a new one reads as cleared to 0, depth 1
+  EXPECT_EQ(fresh.rgba8()[4 * (W * H - 1) + 3], 0);
+  EXPECT_EQ(fresh.depth()[W * H - 1], 1.0f);
+  EXPECT_EQ(fresh.rgba32f()[4 * (W * H - 1)], 0.0f);
+
+  cgp::RasterState st;
+  st.depth_test = true;
+  cgp::Framebuffer probe(W, H);
+  // One small triangle inside tile (1, 1): the other 11 tiles are only cleared.
+  const std::vector<testutil::Vertex> tri = {win(probe, 70, 70, -0.5f), win(probe, 120, 72, -0.5f),
+                                             win(probe, 90, 110, -0.5f)};
+  auto render = [&](bool write_clear_first, int threads, int draws) {
+    cgp::Framebuffer fb(W, H, {.depth = true, .float_color = true});
+    fb.clear({0.25f, 0.5f, 0.75f, 1.0f}, 0.5f);
+    if (write_clear_first) (void)fb.rgba8();  // the access writes the clear now
+    cgp::ThreadPool pool(threads);
+    for (int d = 0; d < draws; ++d)
+      testutil::draw<testprog::FlatFP>(fb, st, tri, {}, {}, cgp::LaneMode::Simd, threads ? &pool : nullptr);
+    return fb;
+  };
+  const cgp::Framebuffer ref = render(true, 0, 1);
+  EXPECT_EQ(testutil::px(ref, 0, 0)[0], 64);
+  EXPECT_EQ(testutil::px(ref, W - 1, H - 1)[2], 191);
+  EXPECT_EQ(ref.depth()[(H - 1) * W + (W - 1)], 0.5f);
+  EXPECT_EQ(testutil::px(ref, 90, 80)[0], 255);  // the triangle
+  EXPECT_EQ(ref.depth()[80 * W + 90], 0.25f);
+  for (int threads : {0, 2, 3})
+    for (int draws : {0, 1, 2}) {
+      const cgp::Framebuffer fb = render(false, threads, draws);
+      const cgp::Framebuffer want = draws ? ref : render(true, 0, 0);
+      EXPECT_EQ(fb.hash(), want.hash()) << threads << " threads, " << draws << " draws";
+      EXPECT_EQ(std::memcmp(fb.rgba32f(), want.rgba32f(), sizeof(float) * 4 * W * H), 0);
+    }
+  // A copy of a framebuffer with a recorded clear holds the cleared values.
+  cgp::Framebuffer a(W, H, {.depth = true});
+  a.clear({1.0f, 0.0f, 0.0f, 1.0f}, 0.0f);
+  const cgp::Framebuffer b = a;
+  EXPECT_EQ(b.rgba8()[0], 255);
+  EXPECT_EQ(b.depth()[W * H - 1], 0.0f);
+  EXPECT_EQ(a.hash(), b.hash());
 }
 
 TEST(ThreadPool, RunsEveryJobExactlyOnce) {
