@@ -117,6 +117,10 @@ struct CgpipeRenderer::Impl {
 
   Impl(const BenchScene& b, int threads)
       : bench(b), pool(threads), fb(b.scene.width, b.scene.height, cgp::FramebufferFormat{.depth = b.scene.depth_test}) {
+    // Write the new planes' initial clear now (an access does), so that the first timed frame
+    // does not also pay their first-touch page faults: llvmpipe's buffer exists before its first
+    // frame too.
+    (void)fb.rgba8();
     const cgprog::Scene& s = bench.scene;
     const RefScene& r = bench.ref;
     clear = {s.clear_color[0], s.clear_color[1], s.clear_color[2], s.clear_color[3]};
