@@ -133,9 +133,14 @@ void check_args(const std::string& path, int width, int height, int channels, co
 /// "libpng error: …" on stderr before the error reaches us: two lines for one error. While a file
 /// is decoded, stderr (fd 2) points at /dev/null; the message is in OpenImageIO's error text, which
 /// read_error() reports. Reads are serialized by this (they are short and never nested).
+/// In fuzz builds (FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION) stderr stays open: libFuzzer's and
+/// the sanitizers' reports of a fault inside the decoder would otherwise go to /dev/null.
 class QuietStderr {
  public:
   QuietStderr() : lock_(mutex()) {
+#ifdef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
+    return;
+#endif
     std::fflush(stderr);
     saved_ = ::dup(2);
     const int null = ::open("/dev/null", O_WRONLY | O_CLOEXEC);

@@ -18,7 +18,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (!f) return 0;
   std::fwrite(data + 1, 1, size - 1, f);
   std::fclose(f);
-  tex::ReadLimits limits;
+  // The limits cgpipe reads every image with (kTextureReadLimits: 16384 per side), with fewer pixels
+  // so that each input decodes quickly. Without the side limit a 5888882 x 2 PGM header made
+  // OpenImageIO ask for over 2 GiB (kept in the corpus).
+  tex::ReadLimits limits = tex::kTextureReadLimits;
   limits.max_pixels = 4096 * 4096;
   try {
     tex::ImageData img = tex::read_image(path, limits);

@@ -45,6 +45,9 @@ write("png_empty.png", b"")
 # pixel is allocated (100000 x 100000 RGB8 would be 30 GB).
 write("png_header_100000x100000.png", png(100000, 100000, rows=b"\0" * 301))
 write("png_header_20000x1.png", png(20000, 1, rows=b"\0" * 60001))  # wider than a texture (16384)
+# A 16-bit PGM 5888882 x 2 (fewer pixels than the limit, far wider than a side may be): found by
+# fuzz_image, where OpenImageIO then asked for over 2 GiB. Refused from the header.
+write("pgm_header_5888882x2.ppm", b"P5\n5888882 2\n552\n\xf9\x32\x0a\x35\x35\x32\x0a\xf9\xc3\x54\xca\x00\x00\xf6\xe5")
 
 
 # ---- OpenEXR (scanline, uncompressed, FLOAT channels) --------------------------------------------
