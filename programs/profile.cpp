@@ -146,11 +146,16 @@ Summary summarize(std::vector<double> v) {
   for (double x : finite) sum += x, sq += x * x;
   s.mean = sum / finite.size();
   s.rms = std::sqrt(sq / finite.size());
-  std::sort(finite.begin(), finite.end());
-  auto q = [&](double p) { return finite[std::min(finite.size() - 1, static_cast<size_t>(p * (finite.size() - 1) + 0.5))]; };
-  s.max = finite.back();
-  s.p99 = q(0.99);
-  s.p999 = q(0.999);
+  // Nearest-rank quantiles by selection (the same order statistics a full sort gives, in linear
+  // time: sorting the errors of every pixel was a tenth of a profile's run time).
+  auto rank = [&](double p) { return std::min(finite.size() - 1, static_cast<size_t>(p * (finite.size() - 1) + 0.5)); };
+  const size_t k99 = rank(0.99), k999 = rank(0.999);
+  const auto at = [&](size_t k) { return finite.begin() + static_cast<std::ptrdiff_t>(k); };
+  std::nth_element(finite.begin(), at(k99), finite.end());
+  s.p99 = *at(k99);
+  std::nth_element(at(k99), at(k999), finite.end());  // k999 >= k99: in the upper part
+  s.p999 = *at(k999);
+  s.max = *std::max_element(at(k999), finite.end());
   return s;
 }
 

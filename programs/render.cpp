@@ -254,6 +254,10 @@ RenderResult Renderer::render() {
   RenderResult r;
   r.framebuffer = cgp::Framebuffer(s.width, s.height, framebuffer_format(s, p.options));
   r.framebuffer.clear(f4(s.clear_color), 1.0f);
+  // A new framebuffer's pages are first touched here, not inside the draw, so that the frame's
+  // stage times and CPU time (what `cgpipe profile` measures) are the draw's work alone. A caller
+  // that reuses a framebuffer gets the clear written by the draw's tiles instead.
+  (void)r.framebuffer.rgba8();
   r.dump_names = p.pair->dump_names();
   r.dumps.requested = p.options.dumps;
 
