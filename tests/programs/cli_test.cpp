@@ -133,21 +133,37 @@ TEST_F(Cli, BadValuesAreInputErrors) {
   expect_error(run("run wall --cube-size 0"), 3, "size");
 }
 
-TEST_F(Cli, BadInputCorpus) {
-  std::ifstream table(data("bad/EXPECTED.tsv"));
-  ASSERT_TRUE(table) << data("bad/EXPECTED.tsv");
-  std::string line;
-  int rows = 0;
-  while (std::getline(table, line)) {
+/// The rows of an EXPECTED.tsv table: "input<TAB>exit code<TAB>substring of the error"; lines that
+/// are empty or start with '#' are comments.
+struct ExpectedRow {
+  std::string input;
+  int code = 0;
+  std::string part;
+};
+std::vector<ExpectedRow> read_expected(const std::string& table_path) {
+  std::ifstream table(table_path);
+  EXPECT_TRUE(table) << table_path;
+  std::vector<ExpectedRow> rows;
+  for (std::string line; std::getline(table, line);) {
     if (line.empty() || line[0] == '#') continue;
     std::istringstream fields(line);
-    std::string file, code, part;
-    std::getline(fields, file, '\t');
+    ExpectedRow r;
+    std::string code;
+    std::getline(fields, r.input, '\t');
     std::getline(fields, code, '\t');
-    std::getline(fields, part);
+    std::getline(fields, r.part);
+    r.code = std::stoi(code);
+    rows.push_back(std::move(r));
+  }
+  return rows;
+}
+
+TEST_F(Cli, BadInputCorpus) {
+  int rows = 0;
+  for (const auto& [file, code, part] : read_expected(data("bad/EXPECTED.tsv"))) {
     SCOPED_TRACE(file);
     Result r = run("run " + quote(data("bad/" + file)) + " -o " + quote(path("x.png")));
-    expect_error(r, std::stoi(code), part);
+    expect_error(r, code, part);
     EXPECT_NE(r.err.find(file), std::string::npos) << "the error must name the file: " << r.err;
     EXPECT_TRUE(files(dir).empty()) << file;
     ++rows;
@@ -165,22 +181,11 @@ std::string expand(std::string text, const std::string& data_dir, const std::str
 // Bad images (truncated, corrupt, giant headers), meshes, flags and output folders
 // (data/bad-files/EXPECTED.tsv): each ends with its exit code and one line naming the input.
 TEST_F(Cli, BadFilesTable) {
-  const std::string table_path = data("bad-files/EXPECTED.tsv");
-  std::ifstream table(table_path);
-  ASSERT_TRUE(table) << table_path;
   fs::create_directories(dir / "out");
   const std::string out_dir = (dir / "out").string();
-  std::string line;
   int rows = 0, failures = 0;
-  while (std::getline(table, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream fields(line);
-    std::string args, code, part;
-    std::getline(fields, args, '\t');
-    std::getline(fields, code, '\t');
-    std::getline(fields, part);
+  for (const auto& [args, rc, part] : read_expected(data("bad-files/EXPECTED.tsv"))) {
     SCOPED_TRACE(args);
-    const int rc = std::stoi(code);
     Result r = run(expand(args, quote(data("bad-files")), quote(out_dir)));
     if (rc == 0) {
       EXPECT_EQ(r.rc, 0) << r.err;
