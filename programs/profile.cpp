@@ -490,6 +490,17 @@ int run_profile(const ProfileOptions& opt) {
       const uint64_t px = static_cast<uint64_t>(ref_scene.width) * static_cast<uint64_t>(ref_scene.height);
       est.items.push_back({"recorded vectors", px * sites.size() * (3 * 4 + 4 + 3 * 8)});
       est.items.push_back({"per-method render and error images", px * (4 + 16 + 4 + 8 + 3)});
+      if (opt.timing) {
+        // The timing rounds keep every method's renderers (one thread and all threads) and cube map.
+        const uint64_t per_renderer = estimate_memory(base, RenderOptions{}, false, false).total();
+        uint64_t cubes = 0;
+        for (const MethodSpec& m : methods)
+          if (m.cube.method == tex::NormalizeMethod::CubeMap)
+            cubes += 8ull * static_cast<uint64_t>(m.cube.size) * static_cast<uint64_t>(m.cube.size) *
+                     static_cast<uint64_t>(tex::bytes_per_texel(m.cube.format)) + 4ull * 8 * m.cube.size * m.cube.size;
+        est.items.push_back({"timing renderers", 2 * methods.size() * per_renderer});
+        est.items.push_back({"cube maps", cubes});
+      }
       check_memory(est, opt.max_memory);
     }
     const RenderResult ref = render(ref_scene, ro);
@@ -528,6 +539,16 @@ int run_profile(const ProfileOptions& opt) {
         exact[k].push_back({x / l, y / l, z / l});
       }
 
+    // Per method, what its timing rounds need (below), kept until they are done.
+    struct Timed {
+      std::unique_ptr<tex::TextureCube> cube;  // on the heap: the sampler points at it
+      tex::SamplerCube sampler;
+      std::unique_ptr<Renderer> one, all;  // frames on one thread and on all threads (null: all == 1)
+      int passes = 1;
+      std::vector<double> normalize_ns, normalize_ratio, frame_ns_1, frame_ratio_1, frame_ns_all;
+    };
+    std::vector<Timed> timed;
+    timed.reserve(methods.size());
     for (size_t mi = 0; mi < methods.size() && !g_interrupted; ++mi) {
       const MethodSpec& m = methods[mi];
       if (opt.progress) {
@@ -538,10 +559,12 @@ int run_profile(const ProfileOptions& opt) {
       }
       MethodResult mr;
       mr.method = m;
-      tex::TextureCube cube;
+      Timed tm;
       if (m.cube.method == tex::NormalizeMethod::CubeMap)
-        cube = tex::make_normalization_cube(m.cube.size, m.cube.format, m.cube.encoding, m.cube.mipmaps);
-      const tex::SamplerCube sampler = sampler_for(m.cube, m.cube.method == tex::NormalizeMethod::CubeMap ? &cube : nullptr);
+        tm.cube = std::make_unique<tex::TextureCube>(
+            tex::make_normalization_cube(m.cube.size, m.cube.format, m.cube.encoding, m.cube.mipmaps));
+      tm.sampler = sampler_for(m.cube, tm.cube.get());
+      const tex::SamplerCube& sampler = tm.sampler;
       if (m.cube.method == tex::NormalizeMethod::CubeMap)
         mr.footprint_bytes = 6.0 * m.cube.size * m.cube.size * tex::bytes_per_texel(m.cube.format);
 
@@ -583,7 +606,6 @@ int run_profile(const ProfileOptions& opt) {
 
       // Micro-benchmark of the normalization alone, on the vectors of every site.
       {
-        std::vector<double> ns;
         const size_t total = [&] {
           size_t t = 0;
           for (const auto& v : vecs) t += v.x.size();
@@ -598,26 +620,6 @@ int run_profile(const ProfileOptions& opt) {
                                   ? mr.texels_per_vector * tex::bytes_per_texel(m.cube.format)
                                   : 0.0;
         if (opt.timing) {
-          // Each repeat evaluates every site's vectors `passes` times, enough for about 10 ms of
-          // thread CPU time, so that the clock's resolution and one interruption do not matter;
-          // math:float runs alternately with it for the ratio.
-          auto run = [&](const tex::SamplerCube& smp, int passes) {
-            const double t0 = thread_cpu_ns();
-            for (int p = 0; p < passes; ++p)
-              for (size_t k = 0; k < sites.size(); ++k) evaluate(smp, vecs[k], nx, ny, nz);
-            return thread_cpu_ns() - t0;
-          };
-          const double once = std::max(1.0, run(sampler, 1));  // also the warm-up
-          const int passes = static_cast<int>(std::clamp(std::ceil(kMicroTargetNs / once), 1.0, 1000.0));
-          (void)run(baseline_sampler, 1);
-          std::vector<double> ratio;
-          for (int r = 0; r < opt.repeats; ++r) {
-            const double t = run(sampler, passes), b = run(baseline_sampler, passes);
-            ns.push_back(t / (static_cast<double>(passes) * static_cast<double>(std::max<size_t>(1, total))));
-            ratio.push_back(t / std::max(1.0, b));
-          }
-          mr.normalize_ns = timing_of(ns);
-          mr.normalize_ratio = timing_of(ratio);
           counter.start();
           for (size_t k = 0; k < sites.size(); ++k) evaluate(sampler, vecs[k], nx, ny, nz);
           const long long ins = counter.stop();
@@ -669,33 +671,87 @@ int run_profile(const ProfileOptions& opt) {
         }
       }
       if (opt.timing) {
-        for (int threads : {1, all_threads}) {
-          std::vector<double> ns;
-          RenderOptions to;
-          to.threads = threads;
-          to.stats = true;
-          Renderer timed(s, to);
-          (void)timed.render();  // warm-up: caches, page faults of the first framebuffer
-          std::vector<double> ratio;
-          for (int r = 0; r < opt.repeats && !g_interrupted; ++r) {
-            // One thread (inline): the draw's CPU time (see thread_cpu_ns), alternating with a
-            // math:float frame for the ratio; all threads: the pipeline's wall-clock stage times.
-            const RenderResult t = timed.render();
-            const double frame_ns = (threads == 1 ? t.stats.ms_caller_cpu : frame_ms(t.stats)) * 1e6;
-            ns.push_back(frame_ns / static_cast<double>(std::max<uint64_t>(1, t.stats.fragments_shaded)));
-            if (threads == 1) ratio.push_back(t.stats.ms_caller_cpu / std::max(1e-9, baseline->render().stats.ms_caller_cpu));
-          }
-          (threads == 1 ? mr.frame_ns_1 : mr.frame_ns_all) = timing_of(ns);
-          if (threads == 1) mr.frame_ratio_1 = timing_of(ratio);
-          if (all_threads == 1) {
-            mr.frame_ns_all = mr.frame_ns_1;
-            break;
+        RenderOptions one;
+        one.threads = 1;
+        one.stats = true;
+        tm.one = std::make_unique<Renderer>(s, one);
+        if (all_threads != 1) tm.all = std::make_unique<Renderer>(std::move(renderer));
+      }
+      timed.push_back(std::move(tm));
+      sr.methods.push_back(std::move(mr));
+    }
+
+    // Timing, in rounds: each round takes one sample of every figure of every method (in an order
+    // rotated by one method per round), so that each method's samples are spread over the whole
+    // timing phase of the scene rather than taken together; a change of the machine's speed
+    // during the phase then reaches every method alike. A row is finished once it has a sample.
+    if (opt.timing && !g_interrupted && !timed.empty()) {
+      size_t total = 0;
+      for (const auto& v : vecs) total += v.x.size();
+      std::vector<float> nx, ny, nz;
+      // Each micro-benchmark sample evaluates every site's vectors `passes` times, enough for
+      // about 10 ms of thread CPU time, so that the clock's resolution and one interruption do
+      // not matter; math:float runs alternately with it for the ratio.
+      auto micro = [&](const tex::SamplerCube& smp, int passes) {
+        const double t0 = thread_cpu_ns();
+        for (int p = 0; p < passes; ++p)
+          for (size_t k = 0; k < sites.size(); ++k) evaluate(smp, vecs[k], nx, ny, nz);
+        return thread_cpu_ns() - t0;
+      };
+      // Warm-up (caches, the first frame's page faults) and each method's number of passes.
+      for (Timed& t : timed) {
+        const double once = std::max(1.0, micro(t.sampler, 1));
+        t.passes = static_cast<int>(std::clamp(std::ceil(kMicroTargetNs / once), 1.0, 1000.0));
+        (void)t.one->render();
+        if (t.all) (void)t.all->render();
+      }
+      (void)micro(baseline_sampler, 1);
+      (void)baseline->render();
+      const double per_vector = static_cast<double>(std::max<size_t>(1, total));
+      for (int r = 0; r < opt.repeats && !g_interrupted; ++r) {
+        if (opt.progress) {
+          const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+          std::fprintf(stderr, "\rprofile: %s timing round %d/%d%-36s %6.1f s", sr.scene.c_str(), r + 1, opt.repeats,
+                       "", el);
+          std::fflush(stderr);
+        }
+        for (size_t k = 0; k < timed.size() && !g_interrupted; ++k) {
+          Timed& t = timed[(k + static_cast<size_t>(r)) % timed.size()];
+          const double a = micro(t.sampler, t.passes), b = micro(baseline_sampler, t.passes);
+          t.normalize_ns.push_back(a / (static_cast<double>(t.passes) * per_vector));
+          t.normalize_ratio.push_back(a / std::max(1.0, b));
+          // One thread (inline): the draw's CPU time (see thread_cpu_ns), alternating with a
+          // math:float frame for the ratio; all threads: the pipeline's wall-clock stage times.
+          const cgp::FrameStats one = t.one->render().stats;
+          const double base_ms = baseline->render().stats.ms_caller_cpu;
+          const double frags = static_cast<double>(std::max<uint64_t>(1, one.fragments_shaded));
+          t.frame_ns_1.push_back(one.ms_caller_cpu * 1e6 / frags);
+          t.frame_ratio_1.push_back(one.ms_caller_cpu / std::max(1e-9, base_ms));
+          if (t.all) {
+            const cgp::FrameStats all = t.all->render().stats;
+            t.frame_ns_all.push_back(frame_ms(all) * 1e6 / static_cast<double>(std::max<uint64_t>(1, all.fragments_shaded)));
           }
         }
       }
-      sr.methods.push_back(std::move(mr));
-      ++rows;
+      for (size_t k = 0; k < timed.size(); ++k) {
+        MethodResult& mr = sr.methods[k];
+        const Timed& t = timed[k];
+        mr.normalize_ns = timing_of(t.normalize_ns);
+        mr.normalize_ratio = timing_of(t.normalize_ratio);
+        mr.frame_ns_1 = timing_of(t.frame_ns_1);
+        mr.frame_ratio_1 = timing_of(t.frame_ratio_1);
+        mr.frame_ns_all = t.all ? timing_of(t.frame_ns_all) : mr.frame_ns_1;
+      }
+      // Interrupted before a method's first sample: its row is not finished.
+      std::vector<MethodResult> finished;
+      for (size_t k = 0; k < timed.size(); ++k)
+        if (!timed[k].frame_ns_1.empty()) finished.push_back(std::move(sr.methods[k]));
+      sr.methods = std::move(finished);
+    } else if (opt.timing) {
+      sr.methods.clear();  // interrupted before the timing: no row of this scene is finished
     }
+    rows += static_cast<int>(sr.methods.size());
+    if (sr.methods.empty()) continue;
     results.push_back(std::move(sr));
   }
   if (opt.progress) std::fprintf(stderr, "\n");
@@ -714,7 +770,8 @@ int run_profile(const ProfileOptions& opt) {
   j["frame_time"] =
       "per fragment shaded: one thread, the CPU time of the draw (inline on the calling thread); all threads, "
       "the vertex + setup/bin + raster/shade wall-clock stage times. Ratios: the method's one-thread frame "
-      "(and normalization) time over math:float's, measured alternately in the same run";
+      "(and normalization) time over math:float's, measured alternately in the same run. Each scene's timing runs "
+      "in rounds of one sample of every method (order rotated each round), after its error figures";
   std::ostringstream csv;
   csv << "scene,method,site,angle_max_deg,angle_mean_deg,angle_rms_deg,angle_p99_deg,angle_p99_9_deg,"
          "length_err_max,length_err_mean,nonfinite,image_max_levels,image_mean_levels,image_share_differ,psnr_db,"
