@@ -349,6 +349,7 @@ struct MethodResult {
   double texels_per_vector = 0, bytes_per_vector = 0, footprint_bytes = 0;
   double instructions_per_vector = -1;
   uint64_t fragments = 0;
+  int frames_per_sample_1 = 0, frames_per_sample_all = 0, passes_per_sample = 0;
 };
 
 struct SceneResult {
@@ -398,7 +399,7 @@ double angle_deg(double ax, double ay, double az, double bx, double by, double b
   return std::atan2(s, c) * (180.0 / M_PI);
 }
 
-/// Thread CPU time one repeat of the normalization micro-benchmark aims at.
+/// Time one sample of the normalization micro-benchmark, and of frames, aims at.
 constexpr double kMicroTargetNs = 10e6;
 
 double frame_ms(const cgp::FrameStats& s) { return s.ms_vertex + s.ms_setup_bin + s.ms_raster_shade; }
@@ -544,7 +545,7 @@ int run_profile(const ProfileOptions& opt) {
       std::unique_ptr<tex::TextureCube> cube;  // on the heap: the sampler points at it
       tex::SamplerCube sampler;
       std::unique_ptr<Renderer> one, all;  // frames on one thread and on all threads (null: all == 1)
-      int passes = 1;
+      int passes = 1, frames_one = 1, frames_all = 1;  // per sample
       std::vector<double> normalize_ns, normalize_ratio, frame_ns_1, frame_ratio_1, frame_ns_all;
     };
     std::vector<Timed> timed;
@@ -698,12 +699,17 @@ int run_profile(const ProfileOptions& opt) {
           for (size_t k = 0; k < sites.size(); ++k) evaluate(smp, vecs[k], nx, ny, nz);
         return thread_cpu_ns() - t0;
       };
-      // Warm-up (caches, the first frame's page faults) and each method's number of passes.
+      // Frames per sample: enough for about 10 ms (kMicroTargetNs), at most 50, so that a sample of
+      // a small or many-threaded frame is not one pool wake-up's luck.
+      auto frames_for = [](double ms) {
+        return static_cast<int>(std::clamp(std::ceil(kMicroTargetNs / std::max(1.0, ms * 1e6)), 1.0, 50.0));
+      };
+      // Warm-up (caches, the first frame's page faults), each method's number of passes and frames.
       for (Timed& t : timed) {
         const double once = std::max(1.0, micro(t.sampler, 1));
         t.passes = static_cast<int>(std::clamp(std::ceil(kMicroTargetNs / once), 1.0, 1000.0));
-        (void)t.one->render();
-        if (t.all) (void)t.all->render();
+        t.frames_one = frames_for(t.one->render().stats.ms_caller_cpu);
+        if (t.all) t.frames_all = frames_for(frame_ms(t.all->render().stats));
       }
       (void)micro(baseline_sampler, 1);
       (void)baseline->render();
@@ -722,14 +728,25 @@ int run_profile(const ProfileOptions& opt) {
           t.normalize_ratio.push_back(a / std::max(1.0, b));
           // One thread (inline): the draw's CPU time (see thread_cpu_ns), alternating with a
           // math:float frame for the ratio; all threads: the pipeline's wall-clock stage times.
-          const cgp::FrameStats one = t.one->render().stats;
-          const double base_ms = baseline->render().stats.ms_caller_cpu;
-          const double frags = static_cast<double>(std::max<uint64_t>(1, one.fragments_shaded));
-          t.frame_ns_1.push_back(one.ms_caller_cpu * 1e6 / frags);
-          t.frame_ratio_1.push_back(one.ms_caller_cpu / std::max(1e-9, base_ms));
+          // A sample is the mean of `frames_one` (`frames_all`) frames.
+          double one_ms = 0, base_ms = 0, all_ms = 0;
+          uint64_t frags = 0;
+          for (int f = 0; f < t.frames_one; ++f) {
+            const cgp::FrameStats one = t.one->render().stats;
+            one_ms += one.ms_caller_cpu;
+            frags += one.fragments_shaded;
+            base_ms += baseline->render().stats.ms_caller_cpu;
+          }
+          t.frame_ns_1.push_back(one_ms * 1e6 / static_cast<double>(std::max<uint64_t>(1, frags)));
+          t.frame_ratio_1.push_back(one_ms / std::max(1e-9, base_ms));
           if (t.all) {
-            const cgp::FrameStats all = t.all->render().stats;
-            t.frame_ns_all.push_back(frame_ms(all) * 1e6 / static_cast<double>(std::max<uint64_t>(1, all.fragments_shaded)));
+            frags = 0;
+            for (int f = 0; f < t.frames_all; ++f) {
+              const cgp::FrameStats all = t.all->render().stats;
+              all_ms += frame_ms(all);
+              frags += all.fragments_shaded;
+            }
+            t.frame_ns_all.push_back(all_ms * 1e6 / static_cast<double>(std::max<uint64_t>(1, frags)));
           }
         }
       }
@@ -741,6 +758,9 @@ int run_profile(const ProfileOptions& opt) {
         mr.frame_ns_1 = timing_of(t.frame_ns_1);
         mr.frame_ratio_1 = timing_of(t.frame_ratio_1);
         mr.frame_ns_all = t.all ? timing_of(t.frame_ns_all) : mr.frame_ns_1;
+        mr.frames_per_sample_1 = t.frames_one;
+        mr.frames_per_sample_all = t.all ? t.frames_all : t.frames_one;
+        mr.passes_per_sample = t.passes;
       }
       // Interrupted before a method's first sample: its row is not finished.
       std::vector<MethodResult> finished;
@@ -804,6 +824,9 @@ int run_profile(const ProfileOptions& opt) {
                      {"diff_image", mr.diff_image.empty() ? json() : json("img/" + mr.diff_image)}};
       jm["frame_ns_per_fragment"] = {{"threads_1", to_json(mr.frame_ns_1)}, {"threads_all", to_json(mr.frame_ns_all)}};
       jm["normalize_ns_per_vector"] = to_json(mr.normalize_ns);
+      jm["per_sample"] = {{"frames_threads_1", mr.frames_per_sample_1},
+                          {"frames_threads_all", mr.frames_per_sample_all},
+                          {"normalize_passes", mr.passes_per_sample}};
       jm["ratio_to_math_float"] = {{"frame_threads_1", to_json(mr.frame_ratio_1)},
                                    {"normalize", to_json(mr.normalize_ratio)}};
       jm["texels_per_vector"] = mr.texels_per_vector;

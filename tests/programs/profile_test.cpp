@@ -195,6 +195,21 @@ TEST(Profile, TimingsArePositiveMediansWithSpread) {
     }
 }
 
+// Each sample covers about 10 ms: a 96² frame is far shorter, so a frame sample is the mean of
+// several frames (at most 50), and a micro-benchmark sample several passes.
+TEST(Profile, SamplesAverageEnoughFramesForTheClock) {
+  const auto& p = small();
+  for (const auto& s : p.report["scenes"])
+    for (const auto& m : s["methods"]) {
+      const auto& k = m["per_sample"];
+      for (const char* f : {"frames_threads_1", "frames_threads_all"}) {
+        EXPECT_GT(k[f].get<int>(), 1) << f << " " << m["method"];
+        EXPECT_LE(k[f].get<int>(), 50) << f;
+      }
+      EXPECT_GT(k["normalize_passes"].get<int>(), 1) << m["method"];
+    }
+}
+
 // math:float against itself: the alternating measurement gives a ratio near 1 (a loose band: the
 // two frames of a pair are the same work, so only noise separates them).
 TEST(Profile, MathFloatRatioToItselfIsAboutOne) {
