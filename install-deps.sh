@@ -15,6 +15,7 @@ packages=(
   libbenchmark-dev                       # benchmarks
   libosmesa6-dev                         # Mesa llvmpipe/softpipe, the peer bench/llvmpipe measures against
   chromium                               # headless browser check of the profile's HTML report (tests)
+  python3                                # bench/programs/compare_profiles.py, tests' make_bad_files.py
   clang libclang-rt-14-dev               # the fuzz preset: clang with the libFuzzer, ASan and UBSan runtimes
 )
 
