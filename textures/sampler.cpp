@@ -581,7 +581,8 @@ void fill_constant(float* out, int n, float r, float g, float b, float a) {
 // RGB8 / RGBA8 (no sRGB), REPEAT on power-of-two sizes or CLAMP_TO_EDGE, non-seamless cubes: 16
 // lanes at a time as std::experimental::simd vectors (one AVX-512 register, two AVX2 or four SSE
 // registers), texels from Texture2D::packed() (one uint32 per texel, so a texel fetch is one
-// gather) and level sizes from packed_levels() (built with the texture, not per call). Every lane
+// gather element; with AVX-512 a bilinear pair is one 64-bit element, see vgather_bilinear) and
+// level sizes from packed_levels() (built with the texture, not per call). Every lane
 // performs the float operations of the scalar path above, in the same order (-ffp-contract=off),
 // so the bits are the same:
 //   - floor / multiply / subtract of the coordinates as linear_axis and nearest_axis;
@@ -687,6 +688,52 @@ CGT_INLINE vf vgather(const float* base, vi idx) {
   return vf(o, stdx::vector_aligned);
 }
 
+/// The 4 bilinear texels of 16 lanes: p00 = base[row0 + x0], p10 = base[row0 + x1], p01 =
+/// base[row1 + x0], p11 = base[row1 + x1]. With AVX-512 each row's pair is one 64-bit element
+/// (two gathers of 8 per row, at row + x0: the low dword is base[row + x0], the high one
+/// base[row + x0 + 1], which the zero pad after the last texel keeps in bounds), split into its
+/// low and high dwords; lanes where x1 != x0 + 1 (a REPEAT wrap, CLAMP_TO_EDGE at an edge, width
+/// 1) then gather base[row + x1] in one masked dword gather per row, skipped when there are none.
+/// Four dword gathers otherwise.
+CGT_INLINE void vgather_bilinear(const int32_t* base, vi row0, vi row1, vi x0, vi x1, vi& p00, vi& p10, vi& p01,
+                                 vi& p11) {
+#if defined(__AVX512F__)
+  alignas(64) int32_t r0[kW], r1[kW], e0[kW], e1[kW], a[kW], b[kW];
+  (row0 + x0).copy_to(r0, stdx::vector_aligned);
+  (row1 + x0).copy_to(r1, stdx::vector_aligned);
+  (row0 + x1).copy_to(e0, stdx::vector_aligned);
+  (row1 + x1).copy_to(e1, stdx::vector_aligned);
+  x0.copy_to(a, stdx::vector_aligned);
+  x1.copy_to(b, stdx::vector_aligned);
+  // The masked and zero-masked forms throughout: GCC 12 warns (-Wuninitialized) inside the others.
+  const __m512i zero = _mm512_setzero_si512();
+  const __m512i even = _mm512_set_epi32(30, 28, 26, 24, 22, 20, 18, 16, 14, 12, 10, 8, 6, 4, 2, 0);
+  const __m512i odd = _mm512_set_epi32(31, 29, 27, 25, 23, 21, 19, 17, 15, 13, 11, 9, 7, 5, 3, 1);
+  const __mmask16 all = 0xFFFF;
+  const __mmask16 fix = _mm512_cmpneq_epi32_mask(
+      _mm512_load_si512(b), _mm512_maskz_add_epi32(all, _mm512_load_si512(a), _mm512_set1_epi32(1)));
+  // idx: row + x0 per lane, idx1: row + x1.
+  const auto row_pair = [&](const int32_t* idx, const int32_t* idx1, vi& lo, vi& hi) {
+    const __m512i q0 = _mm512_mask_i32gather_epi64(zero, static_cast<__mmask8>(0xFF),
+                                                   _mm256_load_si256(reinterpret_cast<const __m256i*>(idx)), base, 4);
+    const __m512i q1 = _mm512_mask_i32gather_epi64(
+        zero, static_cast<__mmask8>(0xFF), _mm256_load_si256(reinterpret_cast<const __m256i*>(idx + 8)), base, 4);
+    alignas(64) int32_t l[kW], h[kW];
+    _mm512_store_si512(l, _mm512_maskz_permutex2var_epi32(all, q0, even, q1));
+    __m512i vh = _mm512_maskz_permutex2var_epi32(all, q0, odd, q1);
+    if (fix != 0) vh = _mm512_mask_i32gather_epi32(vh, fix, _mm512_load_si512(idx1), base, 4);
+    _mm512_store_si512(h, vh);
+    lo = vi(l, stdx::vector_aligned);
+    hi = vi(h, stdx::vector_aligned);
+  };
+  row_pair(r0, e0, p00, p10);
+  row_pair(r1, e1, p01, p11);
+#else
+  p00 = vgather(base, row0 + x0), p10 = vgather(base, row0 + x1);
+  p01 = vgather(base, row1 + x0), p11 = vgather(base, row1 + x1);
+#endif
+}
+
 /// Channel c of packed texels (r | g << 8 | b << 16 | a << 24) as its byte, and as byte / 255.0f.
 CGT_INLINE vi vbyte(vi p, int c) { return (p >> (8 * c)) & 255; }
 CGT_INLINE vf vunorm8(vi p, int c) { return stdx::static_simd_cast<vf>(vbyte(p, c)) / 255.0f; }
@@ -731,8 +778,8 @@ CGT_INLINE void fast_pass(const int32_t* tex, const SlotInfo& L, vf s, vf t, Fas
     const vi x0 = vwrap<WS>(fu, L.fw, L.iw), y0 = vwrap<WT>(fv, L.fh, L.ih);
     const vi x1 = vwrap_next<WS>(fu, x0, L.w, L.fw), y1 = vwrap_next<WT>(fv, y0, L.h, L.fh);
     const vi row0 = L.off + y0 * L.w, row1 = L.off + y1 * L.w;
-    const vi p00 = vgather(tex, row0 + x0), p10 = vgather(tex, row0 + x1);
-    const vi p01 = vgather(tex, row1 + x0), p11 = vgather(tex, row1 + x1);
+    vi p00, p10, p01, p11;
+    vgather_bilinear(tex, row0, row1, x0, x1, p00, p10, p01, p11);
     if constexpr (kHw) {
       const vu a1 = stdx::static_simd_cast<vu>(stdx::static_simd_cast<vi>(a * 256.0f + 0.5f));
       const vu b1 = stdx::static_simd_cast<vu>(stdx::static_simd_cast<vi>(b * 256.0f + 0.5f));

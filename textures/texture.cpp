@@ -154,7 +154,7 @@ void Texture2D::repack() {
   int64_t total = 0;
   for (int l = 0; l < nl; ++l) total += static_cast<int64_t>(levels_[l].width) * levels_[l].height;
   if (total >= (int64_t{1} << 31)) return;
-  packed_.resize(static_cast<size_t>(total));
+  packed_.resize(static_cast<size_t>(total) + 1);  // + 1: the zero pad after the last texel
   const int nc = channels(format_);
   int64_t off = 0;
   for (int l = 0; l < nl; ++l) {
@@ -244,18 +244,19 @@ TextureCube::TextureCube(std::array<Texture2D, 6> faces) : faces_(std::move(face
   int64_t total = 0;
   for (const Texture2D& t : faces_) {
     if (t.packed().empty()) return;
-    total += static_cast<int64_t>(t.packed().size());
+    total += static_cast<int64_t>(t.packed().size()) - 1;  // the face's texels, less its pad
   }
   if (total >= (int64_t{1} << 31)) return;
-  packed_.reserve(static_cast<size_t>(total));
+  packed_.reserve(static_cast<size_t>(total) + 1);
   for (int f = 0; f < 6; ++f) {
     const int64_t base = static_cast<int64_t>(packed_.size());
     for (int l = 0; l < std::min(faces_[f].levels(), 16); ++l) {
       packed_offset_[static_cast<size_t>(f * 16 + l)] = base + faces_[f].packed_offset(l);
       packed_levels_.set(f * 16 + l, base + faces_[f].packed_offset(l), faces_[f].width(l), faces_[f].height(l));
     }
-    packed_.insert(packed_.end(), faces_[f].packed().begin(), faces_[f].packed().end());
+    packed_.insert(packed_.end(), faces_[f].packed().begin(), faces_[f].packed().end() - 1);
   }
+  packed_.push_back(0);  // the zero pad after the last texel (see packed())
 }
 
 }  // namespace tex

@@ -84,7 +84,9 @@ class Texture2D {
 
   /// Internal to textures/ (the samplers' fast path): for RGB8 and RGBA8, every level's texels as
   /// one uint32 each (r | g << 8 | b << 16 | a << 24, a = 255 for RGB8), levels one after another
-  /// (level l starts at packed_offset(l)); empty for other formats or above 2^31 texels in all.
+  /// (level l starts at packed_offset(l)), then one zero uint32 of padding (so a 64-bit load at
+  /// the last texel stays in bounds: size() is the texel count + 1); empty for other formats or
+  /// above 2^31 texels in all.
   const std::vector<uint32_t>& packed() const { return packed_; }
   int64_t packed_offset(int level) const { return packed_offset_[static_cast<size_t>(level)]; }
   /// The packed levels' offsets and sizes in slots 0 … levels() − 1 (see PackedLevels).
@@ -115,8 +117,9 @@ class TextureCube {
   int size() const { return faces_[0].width(); }
   Format format() const { return faces_[0].format(); }
 
-  /// Internal (fast path): the six faces' packed() texels one after another; face f level l starts
-  /// at packed_offset(f, l). Empty unless every face has them and the total fits in 2^31 texels.
+  /// Internal (fast path): the six faces' packed() texels one after another (without the faces'
+  /// padding), then one zero uint32 of padding as Texture2D::packed(); face f level l starts at
+  /// packed_offset(f, l). Empty unless every face has them and the total fits in 2^31 texels.
   const std::vector<uint32_t>& packed() const { return packed_; }
   int64_t packed_offset(int face, int level) const { return packed_offset_[static_cast<size_t>(face * 16 + level)]; }
   /// Slot face * 16 + level of every face's levels (see PackedLevels).

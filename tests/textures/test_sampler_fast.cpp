@@ -2,6 +2,7 @@
 // coordinates for every format, filter, wrap and precision the fast path covers.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -177,6 +178,132 @@ TEST(SamplerFast, MatchesCubeReferenceBitForBit) {
             expect_same(a, b, "sampleCube");
             if (HasFailure()) return;
           }
+}
+
+/// Coordinates on and around both edges of a size-texel axis (and beyond them): texel edges,
+/// centres and points just inside / outside each, from −1.5 to +2.5 texture widths.
+std::vector<float> edge_coords(int size) {
+  std::vector<float> v;
+  const float fs = static_cast<float>(size);
+  for (int k = -3 * size; k <= 5 * size; ++k) {
+    const float e = static_cast<float>(k) / (2.0f * fs);  // texel edges and centres
+    v.push_back(e);
+    v.push_back(std::nextafter(e, -10.0f));
+    v.push_back(std::nextafter(e, 10.0f));
+    v.push_back(e + 0.3f / fs);
+  }
+  for (float c : {0.0f, -0.0f, 1.0f, 0.25f / fs, 1.0f - 0.25f / fs, -0.25f / fs, 1.0f + 0.25f / fs})
+    v.push_back(c);
+  return v;
+}
+
+TEST(SamplerFast, BilinearPairsAtTheEdgesMatchReference) {
+  // The fast path fetches the bilinear pair (x0, x0 + 1) of a row as one 64-bit element and
+  // refetches lanes where x1 != x0 + 1 (REPEAT wrap at x0 = w − 1, CLAMP_TO_EDGE at either edge,
+  // w = 1): small textures, every level, straddling both edges, against the reference.
+  std::mt19937 rng(23);
+  struct Case {
+    int w, h;
+    tex::Format f;
+  };
+  const Case cases[] = {{1, 7, tex::Format::RGBA8}, {7, 1, tex::Format::RGB8}, {1, 1, tex::Format::RGBA8},
+                        {2, 2, tex::Format::RGBA8}, {3, 5, tex::Format::RGBA8}, {5, 3, tex::Format::RGB8},
+                        {1, 8, tex::Format::RGBA8}, {4, 2, tex::Format::RGB8},  {8, 8, tex::Format::RGBA8}};
+  int fast_runs = 0;
+  for (const Case& c : cases)
+    for (bool mip : {false, true}) {
+      std::vector<uint8_t> d(static_cast<size_t>(c.w * c.h * (c.f == tex::Format::RGBA8 ? 4 : 3)));
+      for (auto& b : d) b = static_cast<uint8_t>(rng());
+      tex::Texture2D texture(c.f, c.w, c.h, d);
+      if (mip) texture.generate_mipmaps();
+      ASSERT_EQ(texture.packed().back(), 0u);  // the pad after the last texel
+      const std::vector<float> es = edge_coords(c.w), et = edge_coords(c.h);
+      // Every s against a few t (and the converse), in an order that mixes edge and inner lanes.
+      std::vector<float> s, t;
+      for (size_t i = 0; i < es.size(); ++i)
+        for (size_t j = 0; j < et.size(); j += 1 + et.size() / 9) s.push_back(es[i]), t.push_back(et[(j + i) % et.size()]);
+      for (size_t j = 0; j < et.size(); ++j)
+        for (size_t i = 0; i < es.size(); i += 1 + es.size() / 9) s.push_back(es[(i + j) % es.size()]), t.push_back(et[j]);
+      const int n = static_cast<int>(s.size()) / 4 * 4;
+      for (Filter minf : {Filter::Linear, Filter::LinearMipmapLinear, Filter::LinearMipmapNearest})
+        for (Wrap ws : {Wrap::Repeat, Wrap::ClampToEdge})
+          for (Wrap wt : {Wrap::Repeat, Wrap::ClampToEdge})
+            for (Precision p : {Precision::Exact, Precision::Hardware})
+              for (float lod : {0.0f, 1.0f, 2.0f, 3.5f}) {
+                tex::Sampler2D smp{.texture = &texture};
+                smp.state = {.min_filter = minf, .mag_filter = Filter::Linear, .wrap_s = ws, .wrap_t = wt, .precision = p};
+                if (!tex::detail::fast_path_applies(smp)) continue;
+                ++fast_runs;
+                for (int m : {n, n - 3}) {  // a whole number of quads (per-quad LOD) and not (one LOD)
+                  std::vector<float> a(4 * static_cast<size_t>(m)), b(a.size());
+                  tex::sample2D(smp, s.data(), t.data(), m, a.data(), lod);
+                  tex::detail::sample2D_reference(smp, s.data(), t.data(), m, b.data(), lod);
+                  expect_same(a, b, "sample2D at the edges");
+                  if (HasFailure()) {
+                    ADD_FAILURE() << c.w << "x" << c.h << (mip ? " mipmapped" : "") << " wrap " << int(ws) << "/"
+                                  << int(wt) << " lod " << lod;
+                    return;
+                  }
+                }
+              }
+    }
+  EXPECT_GT(fast_runs, 300);
+}
+
+TEST(SamplerFast, CubeBilinearPairsAtTheEdgesMatchReference) {
+  // As above on cubes of size 1, 2, 3 (CLAMP_TO_EDGE only on the fast path) and 4, 8 (also
+  // REPEAT): directions whose face coordinates straddle the face edges, on every face.
+  std::mt19937 rng(29);
+  for (int size : {1, 2, 3, 4, 8})
+    for (bool mip : {false, true}) {
+      std::array<tex::Texture2D, 6> faces;
+      for (int f = 0; f < 6; ++f) {
+        std::vector<uint8_t> d(static_cast<size_t>(size * size * 4));
+        for (auto& b : d) b = static_cast<uint8_t>(rng());
+        faces[f] = tex::Texture2D(tex::Format::RGBA8, size, size, d);
+        if (mip) faces[f].generate_mipmaps();
+      }
+      const tex::TextureCube cube(faces);
+      ASSERT_EQ(cube.packed().back(), 0u);
+      size_t texels = 0;
+      for (const auto& f : faces) texels += f.packed().size() - 1;
+      ASSERT_EQ(cube.packed().size(), texels + 1);
+      // Face coordinates sc, tc in [−1, 1] around the texel edges and centres, both ends included.
+      std::vector<float> fc;
+      for (float e : edge_coords(size))
+        if (e >= 0.0f && e <= 1.0f) fc.push_back(2.0f * e - 1.0f);
+      std::vector<float> x, y, z;
+      for (int face = 0; face < 6; ++face)
+        for (size_t i = 0; i < fc.size(); ++i)
+          for (size_t j = 0; j < fc.size(); j += 1 + fc.size() / 7) {
+            const float ma = face % 2 ? -1.0f : 1.0f, a = fc[i], b = fc[(i + j) % fc.size()];
+            float v[3];
+            v[face / 2] = ma, v[(face / 2 + 1) % 3] = a, v[(face / 2 + 2) % 3] = b;
+            x.push_back(v[0]), y.push_back(v[1]), z.push_back(v[2]);
+          }
+      const int n = static_cast<int>(x.size()) / 4 * 4;
+      for (Filter minf : {Filter::Linear, Filter::LinearMipmapLinear})
+        for (Wrap w : {Wrap::Repeat, Wrap::ClampToEdge})
+          for (Precision p : {Precision::Exact, Precision::Hardware})
+            for (float lod : {0.0f, 1.5f}) {
+              tex::SamplerCube smp{.texture = &cube};
+              smp.state.min_filter = minf;
+              smp.state.mag_filter = Filter::Linear;
+              smp.state.precision = p;
+              smp.state.wrap_s = smp.state.wrap_t = w;
+              ASSERT_EQ(tex::detail::fast_path_applies(smp), w == Wrap::ClampToEdge || size != 3);
+              for (int m : {n, n - 1}) {
+                std::vector<float> a(4 * static_cast<size_t>(m)), b(a.size());
+                tex::sampleCube(smp, x.data(), y.data(), z.data(), m, a.data(), lod);
+                tex::detail::sampleCube_reference(smp, x.data(), y.data(), z.data(), m, b.data(), lod);
+                expect_same(a, b, "sampleCube at the edges");
+                if (HasFailure()) {
+                  ADD_FAILURE() << "size " << size << (mip ? " mipmapped" : "") << " wrap " << int(w);
+                  return;
+                }
+              }
+            }
+    }
 }
 
 }  // namespace
