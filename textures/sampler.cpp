@@ -268,11 +268,15 @@ CGT_INLINE LevelChoice choose_levels(const SamplerState& st, float lambda, int q
   return c;
 }
 
-/// lambda = log2(rho) from the differences of a quad (in texel units of the base level).
-inline float quad_lambda(float dudx, float dvdx, float dudy, float dvdy) {
+/// lambda = log2(rho) + bias from the differences of a quad (in texel units of the base level).
+/// Without a bias, rho <= 1 (or NaN) is magnification whatever log2 gives, and choose_levels uses
+/// lambda for nothing else, so such a quad gets lambda 0 without a log2: the same level choice.
+inline float quad_lambda(float dudx, float dvdx, float dudy, float dvdy, float bias) {
   const float rx = std::sqrt(dudx * dudx + dvdx * dvdx);
   const float ry = std::sqrt(dudy * dudy + dvdy * dvdy);
-  return std::log2(std::max(rx, ry));
+  const float rho = std::max(rx, ry);
+  if (bias == 0.0f && !(rho > 1.0f)) return 0.0f;
+  return std::log2(rho) + bias;
 }
 
 /// lambda for every lane: per quad from coarse differences when n % 4 == 0, else the explicit lod.
@@ -280,8 +284,7 @@ void lane_lambdas(const float* s, const float* t, int n, float w0, float h0, flo
   if (n % 4 == 0) {
     for (int q = 0; q < n; q += 4) {
       const float l = quad_lambda((s[q + 1] - s[q]) * w0, (t[q + 1] - t[q]) * h0, (s[q + 2] - s[q]) * w0,
-                                  (t[q + 2] - t[q]) * h0) +
-                      bias;
+                                  (t[q + 2] - t[q]) * h0, bias);
       lam[q] = lam[q + 1] = lam[q + 2] = lam[q + 3] = l;
     }
   } else {
@@ -502,8 +505,8 @@ void sampleCube_impl(const TextureCube& cube, const SamplerState& st, const floa
         float s1, t1, s2, t2;
         project_on_face(c0.face, x[b + 1], y[b + 1], z[b + 1], s1, t1);
         project_on_face(c0.face, x[b + 2], y[b + 2], z[b + 2], s2, t2);
-        lambda = quad_lambda((s1 - c0.s) * size, (t1 - c0.t) * size, (s2 - c0.s) * size, (t2 - c0.t) * size) +
-                 st.lod_bias;
+        lambda = quad_lambda((s1 - c0.s) * size, (t1 - c0.t) * size, (s2 - c0.s) * size, (t2 - c0.t) * size,
+                             st.lod_bias);
       } else {
         lambda = lod + st.lod_bias;
       }
@@ -815,11 +818,15 @@ struct FastLanes {
 
   /// Lane i (< m) samples slot slot_base[i] + level (2D: base 0; cube: face * kMaxLevels). Lanes
   /// of a quad share their lambda, so choose_levels runs once per run of equal lambdas, and once
-  /// per call when there is no level of detail (lam == nullptr: lambda 0 for every lane).
+  /// when every lane has the same lambda (the usual case under magnification, where quad_lambda
+  /// gives 0) or there is no level of detail (lam == nullptr: lambda 0 for every lane).
   void choose(const SamplerState& st, const float* lam, const int32_t* slot_base, int q, int m, uint64_t& texels) {
     for (int i = m; i < kW; ++i) s[i] = t[i] = 0.0f;  // padding lanes: as lane 0, coordinate 0
-    if (lam == nullptr) {
-      const LevelChoice c = choose_levels(st, 0.0f, q);
+    bool same = true;
+    if (lam != nullptr)
+      for (int i = 1; i < m; ++i) same = same && lam[i] == lam[0];  // equal values: the same choice
+    if (same) {
+      const LevelChoice c = choose_levels(st, lam == nullptr ? 0.0f : lam[0], q);
       std::fill(frac, frac + kW, c.frac);
       std::fill(lin, lin + kW, c.linear ? 1.0f : 0.0f);
       std::fill(two, two + kW, c.two ? 1.0f : 0.0f);
@@ -1054,8 +1061,7 @@ CGT_FLATTEN void sampleCube_fast(const TextureCube& cube, const SamplerState& st
           project_on_face(f0, x[base + b + 1], y[base + b + 1], z[base + b + 1], s1, t1);
           project_on_face(f0, x[base + b + 2], y[base + b + 2], z[base + b + 2], s2, t2);
           const float l = quad_lambda((s1 - L.s[b]) * size, (t1 - L.t[b]) * size, (s2 - L.s[b]) * size,
-                                      (t2 - L.t[b]) * size) +
-                          st.lod_bias;
+                                      (t2 - L.t[b]) * size, st.lod_bias);
           lam[b] = lam[b + 1] = lam[b + 2] = lam[b + 3] = l;
         }
       } else {

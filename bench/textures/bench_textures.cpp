@@ -42,7 +42,10 @@ void BM_Sample2D(benchmark::State& state) {
   s.state.min_filter = filter;
   s.state.precision = precision;
   std::vector<float> ss, tt;
-  make_quads(ss, tt, 1.7f, 128);  // minified: lambda about 0.77, two levels for trilinear
+  // range(3) 0: minified, lambda about 0.77 (two levels for trilinear); 1: magnified, as a wall
+  // close to the camera (lambda about -1, level 0 alone).
+  const bool magnified = state.range(3) != 0;
+  make_quads(ss, tt, magnified ? 0.5f : 1.7f, 128);
   float out[4 * kLanes];
   for (auto _ : state) {
     for (int b = 0; b < kFragments; b += kLanes) {
@@ -55,21 +58,24 @@ void BM_Sample2D(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(state.iterations()) * kFragments, benchmark::Counter::kIsRate);
   std::string label(tex::to_string(filter));  // appended: GCC 12 warns falsely on "/" + string
   label.append("/").append(tex::to_string(precision)).append(reference ? "/reference" : "/fast");
+  label.append(magnified ? "/magnified" : "/minified");
   state.SetLabel(label);
 }
 BENCHMARK(BM_Sample2D)
-    ->Args({static_cast<int>(tex::Filter::Nearest), 0, 0})
-    ->Args({static_cast<int>(tex::Filter::Nearest), 0, 1})
-    ->Args({static_cast<int>(tex::Filter::Linear), 0, 0})
-    ->Args({static_cast<int>(tex::Filter::Linear), 0, 1})
-    ->Args({static_cast<int>(tex::Filter::Linear), 1, 0})
-    ->Args({static_cast<int>(tex::Filter::Linear), 1, 1})
-    ->Args({static_cast<int>(tex::Filter::LinearMipmapNearest), 0, 0})
-    ->Args({static_cast<int>(tex::Filter::LinearMipmapNearest), 0, 1})
-    ->Args({static_cast<int>(tex::Filter::LinearMipmapLinear), 0, 0})
-    ->Args({static_cast<int>(tex::Filter::LinearMipmapLinear), 0, 1})
-    ->Args({static_cast<int>(tex::Filter::LinearMipmapLinear), 1, 0})
-    ->Args({static_cast<int>(tex::Filter::LinearMipmapLinear), 1, 1});
+    ->Args({static_cast<int>(tex::Filter::Nearest), 0, 0, 0})
+    ->Args({static_cast<int>(tex::Filter::Nearest), 0, 1, 0})
+    ->Args({static_cast<int>(tex::Filter::Linear), 0, 0, 0})
+    ->Args({static_cast<int>(tex::Filter::Linear), 0, 1, 0})
+    ->Args({static_cast<int>(tex::Filter::Linear), 1, 0, 0})
+    ->Args({static_cast<int>(tex::Filter::Linear), 1, 1, 0})
+    ->Args({static_cast<int>(tex::Filter::LinearMipmapNearest), 0, 0, 0})
+    ->Args({static_cast<int>(tex::Filter::LinearMipmapNearest), 0, 1, 0})
+    ->Args({static_cast<int>(tex::Filter::LinearMipmapLinear), 0, 0, 0})
+    ->Args({static_cast<int>(tex::Filter::LinearMipmapLinear), 0, 1, 0})
+    ->Args({static_cast<int>(tex::Filter::LinearMipmapLinear), 1, 0, 0})
+    ->Args({static_cast<int>(tex::Filter::LinearMipmapLinear), 1, 1, 0})
+    ->Args({static_cast<int>(tex::Filter::LinearMipmapLinear), 0, 0, 1})
+    ->Args({static_cast<int>(tex::Filter::LinearMipmapLinear), 0, 1, 1});
 
 std::vector<float> directions(int axis) {
   std::mt19937 rng(7 + axis);

@@ -9,6 +9,7 @@
 
 #include "pipeline/counters.h"
 #include "textures/sampler.h"
+#include "textures/sampler_reference.h"
 #include "textures/texture.h"
 
 namespace {
@@ -183,6 +184,66 @@ TEST(Sampler2D, LodFromAnalyticDerivatives) {
   // Hardware: the mip fraction quantised to 8 bits: log2 5 = 2.3219 -> 2 + 82/256.
   s.state.precision = tex::Precision::Hardware;
   EXPECT_FLOAT_EQ(sample_quad(s, 0.3f, 0.4f, 3 * d, 4 * d, 0, 0)[0], 2.0f + 82.0f / 256.0f);
+}
+
+// GL's c = 0 rule at its edge: rho <= 1 is magnification (the mag filter, level 0), rho just
+// above 1 is minification (trilinear from level 0 towards level 1, by a fraction of about 1.7e-7);
+// a LOD bias moves the edge. Both paths (RGBA8: the SIMD fast path; the scalar reference), one
+// quad and a batch of four, where the quads' lambdas differ or agree.
+TEST(Sampler2D, MagnificationEndsAtRhoOne) {
+  // 64x64 RGBA8; level L is the constant 16 L / 255 in red.
+  tex::Texture2D t(Format::RGBA8, 64, 64, std::vector<uint8_t>(64 * 64 * 4, 0));
+  std::vector<tex::Level> levels;
+  for (int l = 0, size = 64; size >= 1; ++l, size /= 2) {
+    tex::Level lv{size, size, std::vector<uint8_t>(static_cast<size_t>(size) * size * 4, 0)};
+    for (size_t i = 0; i < lv.data.size(); i += 4) lv.data[i] = static_cast<uint8_t>(16 * l);
+    levels.push_back(std::move(lv));
+  }
+  t.set_levels(std::move(levels));
+  tex::Sampler2D s{.texture = &t};
+  s.state.min_filter = Filter::LinearMipmapLinear;
+  s.state.mag_filter = Filter::Nearest;
+  ASSERT_TRUE(tex::detail::fast_path_applies(s));
+  const float one = 1.0f / 64.0f;  // s offset of one level-0 texel: rho = 1 exactly
+  const float above = std::nextafter(1.0f, 2.0f) / 64.0f, below = std::nextafter(1.0f, 0.0f) / 64.0f;
+  const float level1 = 16.0f / 255.0f;
+  struct Case {
+    float ds, bias;
+    bool minified;
+  };
+  const Case cases[] = {{below, 0.0f, false}, {one, 0.0f, false}, {above, 0.0f, true},
+                        {one, 0.5f, true},    {one, -0.5f, false}, {1.2f * one, -0.5f, false},
+                        {2.0f * one, -0.5f, true}};
+  for (const Case& c : cases) {
+    s.state.lod_bias = c.bias;
+    for (bool reference : {false, true}) {
+      // Quad k of the batch: lane 0 at s = 0.25 k, its x neighbour c.ds further; quads 1 and 3 are
+      // magnified by rho = 1/2 when `mixed`, else every quad is the case's.
+      for (bool mixed : {false, true}) {
+        float ss[16], tt[16], out[64];
+        for (int q = 0; q < 4; ++q) {
+          const float ds = mixed && (q & 1) ? 0.5f * one : c.ds;
+          const float s0 = 0.0f;
+          ss[4 * q] = s0, ss[4 * q + 1] = s0 + ds, ss[4 * q + 2] = s0, ss[4 * q + 3] = s0 + ds;
+          for (int i = 0; i < 4; ++i) tt[4 * q + i] = 0.25f * static_cast<float>(q) + 0.1f;
+        }
+        if (reference) tex::detail::sample2D_reference(s, ss, tt, 16, out);
+        else tex::sample2D(s, ss, tt, 16, out);
+        for (int q = 0; q < 4; ++q) {
+          const bool minified = c.minified && !(mixed && (q & 1));
+          const float r = out[4 * q];  // red of lane 0 of quad q
+          SCOPED_TRACE(::testing::Message() << "ds*64 " << c.ds * 64 << " bias " << c.bias << " quad " << q
+                                            << (reference ? " reference" : " fast") << (mixed ? " mixed" : ""));
+          if (!minified) {
+            EXPECT_EQ(r, 0.0f);  // level 0 alone
+          } else {
+            EXPECT_GT(r, 0.0f);  // some of level 1
+            EXPECT_LT(r, level1);
+          }
+        }
+      }
+    }
+  }
 }
 
 TEST(Sampler2D, LodUsesTheQuadsLane0Differences) {
