@@ -408,6 +408,11 @@ double frame_ms(const cgp::FrameStats& s) { return s.ms_vertex + s.ms_setup_bin 
 
 void profile_interrupt() { g_interrupted.store(true); }
 
+int frames_per_sample(double frame_ms) {
+  if (!(frame_ms > 1e-6)) return 50;  // below the clock's resolution, or not a time
+  return static_cast<int>(std::clamp(std::ceil(kMicroTargetNs / (frame_ms * 1e6)), 1.0, 50.0));
+}
+
 std::vector<MethodSpec> parse_methods(const std::string& list) {
   std::vector<MethodSpec> out;
   for (const auto& item : split(list, ',')) {
@@ -699,17 +704,12 @@ int run_profile(const ProfileOptions& opt) {
           for (size_t k = 0; k < sites.size(); ++k) evaluate(smp, vecs[k], nx, ny, nz);
         return thread_cpu_ns() - t0;
       };
-      // Frames per sample: enough for about 10 ms (kMicroTargetNs), at most 50, so that a sample of
-      // a small or many-threaded frame is not one pool wake-up's luck.
-      auto frames_for = [](double ms) {
-        return static_cast<int>(std::clamp(std::ceil(kMicroTargetNs / std::max(1.0, ms * 1e6)), 1.0, 50.0));
-      };
       // Warm-up (caches, the first frame's page faults), each method's number of passes and frames.
       for (Timed& t : timed) {
         const double once = std::max(1.0, micro(t.sampler, 1));
         t.passes = static_cast<int>(std::clamp(std::ceil(kMicroTargetNs / once), 1.0, 1000.0));
-        t.frames_one = frames_for(t.one->render().stats.ms_caller_cpu);
-        if (t.all) t.frames_all = frames_for(frame_ms(t.all->render().stats));
+        t.frames_one = frames_per_sample(t.one->render().stats.ms_caller_cpu);
+        if (t.all) t.frames_all = frames_per_sample(frame_ms(t.all->render().stats));
       }
       (void)micro(baseline_sampler, 1);
       (void)baseline->render();

@@ -58,6 +58,9 @@ struct ProfileOptions {
 int run_profile(const ProfileOptions& options);
 /// Ask a running profile to stop after the current measurement (async-signal-safe).
 void profile_interrupt();
+/// How many frames one timing sample averages, given one frame's time: enough for about 10 ms,
+/// 1 … 50 (50 for a time at or below 1 ns, or NaN).
+int frames_per_sample(double frame_ms);
 /// The names of the varyings a scene's fragment program normalizes through texCUBE.
 std::vector<std::string> profile_sites(const Scene& scene);
 

@@ -2,6 +2,7 @@
 // method lands where its precision says, and the HTML report loads in a real headless browser.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -195,18 +196,30 @@ TEST(Profile, TimingsArePositiveMediansWithSpread) {
     }
 }
 
-// Each sample covers about 10 ms: a 96² frame is far shorter, so a frame sample is the mean of
-// several frames (at most 50), and a micro-benchmark sample several passes.
-TEST(Profile, SamplesAverageEnoughFramesForTheClock) {
+// Each frame sample averages enough frames for about 10 ms, 1 … 50 of them.
+TEST(Profile, FramesPerSampleCoverAboutTenMilliseconds) {
+  EXPECT_EQ(cgprog::frames_per_sample(0.1), 50);  // 100 would be 10 ms: capped
+  EXPECT_EQ(cgprog::frames_per_sample(0.25), 40);
+  EXPECT_EQ(cgprog::frames_per_sample(3.0), 4);    // ceil(3.33)
+  EXPECT_EQ(cgprog::frames_per_sample(10.0), 1);
+  EXPECT_EQ(cgprog::frames_per_sample(250.0), 1);
+  EXPECT_EQ(cgprog::frames_per_sample(0.0), 50);
+  EXPECT_EQ(cgprog::frames_per_sample(std::nan("")), 50);
+}
+
+// The report says how many frames and passes each sample took (measured, so only their range is
+// certain here).
+TEST(Profile, ReportsFramesAndPassesPerSample) {
   const auto& p = small();
   for (const auto& s : p.report["scenes"])
     for (const auto& m : s["methods"]) {
       const auto& k = m["per_sample"];
       for (const char* f : {"frames_threads_1", "frames_threads_all"}) {
-        EXPECT_GT(k[f].get<int>(), 1) << f << " " << m["method"];
+        EXPECT_GE(k[f].get<int>(), 1) << f << " " << m["method"];
         EXPECT_LE(k[f].get<int>(), 50) << f;
       }
-      EXPECT_GT(k["normalize_passes"].get<int>(), 1) << m["method"];
+      EXPECT_GE(k["normalize_passes"].get<int>(), 1) << m["method"];
+      EXPECT_LE(k["normalize_passes"].get<int>(), 1000) << m["method"];
     }
 }
 
