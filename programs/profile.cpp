@@ -723,7 +723,10 @@ int run_profile(const ProfileOptions& opt) {
         }
         for (size_t k = 0; k < timed.size() && !g_interrupted; ++k) {
           Timed& t = timed[(k + static_cast<size_t>(r)) % timed.size()];
-          const double a = micro(t.sampler, t.passes), b = micro(baseline_sampler, t.passes);
+          // The method and math:float alternate pass by pass, so that a change of the machine's
+          // speed within the sample meets both alike.
+          double a = 0, b = 0;
+          for (int p = 0; p < t.passes; ++p) a += micro(t.sampler, 1), b += micro(baseline_sampler, 1);
           t.normalize_ns.push_back(a / (static_cast<double>(t.passes) * per_vector));
           t.normalize_ratio.push_back(a / std::max(1.0, b));
           // One thread (inline): the draw's CPU time (see thread_cpu_ns), alternating with a
