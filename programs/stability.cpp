@@ -257,7 +257,8 @@ int run_stability_command(const StabilityArgs& a) {
     if (!fs::is_directory(a.out_dir)) throw IoError("cannot create output folder '" + a.out_dir + "'");
   }
   std::vector<std::pair<std::string, int>> files;  // path, format (0 md, 1 json, 2 html)
-  if (!a.json.empty()) files.push_back({a.json, 1});
+  const bool json_stdout = a.json == "-";  // the JSON on stdout, in place of the table
+  if (!a.json.empty() && !json_stdout) files.push_back({a.json, 1});
   if (!a.markdown.empty()) files.push_back({a.markdown, 0});
   if (!a.out_dir.empty()) {
     files.push_back({(fs::path(a.out_dir) / "stability.md").string(), 0});
@@ -284,7 +285,12 @@ int run_stability_command(const StabilityArgs& a) {
     }
     set.commit();
   }
-  if (!a.quiet) std::fwrite(md.data(), 1, md.size(), stdout);
+  if (json_stdout) {
+    const std::string js = stability_json(rep);
+    std::fwrite(js.data(), 1, js.size(), stdout);
+  } else if (!a.quiet) {
+    std::fwrite(md.data(), 1, md.size(), stdout);
+  }
   std::fflush(stdout);
   if (rep.failed() > 0) {
     std::string names;
@@ -309,7 +315,7 @@ void add_stability_command(CLI::App& app) {
   std::string groups;
   for (const auto& g : stability_groups()) groups += (groups.empty() ? "" : ",") + g;
   cmd->add_option("--cases", a->cases, "Comma-separated case groups (default: all): " + groups);
-  cmd->add_option("--json", a->json, "Also write the report as JSON to this file");
+  cmd->add_option("--json", a->json, "Also write the report as JSON to this file ('-': to stdout, instead of the table)");
   cmd->add_option("--markdown", a->markdown, "Also write the Markdown table to this file");
   cmd->add_option("-o,--output", a->out_dir, "Write DIR/stability.md, DIR/stability.json and DIR/index.html");
   cmd->add_flag("-q,--quiet", a->quiet, "Do not print the Markdown table on stdout");

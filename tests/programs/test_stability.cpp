@@ -248,6 +248,18 @@ TEST_F(StabilityCli, JsonOutput) {
   for (const auto& e : fs::directory_iterator(dir)) EXPECT_EQ(e.path().filename(), "s.json");
 }
 
+// `--json -`: the JSON report on stdout, in place of the Markdown table; no file is written.
+TEST_F(StabilityCli, JsonToStdout) {
+  const CliResult r = run("stability --cases cube --json -");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_EQ(r.out.find("| case |"), std::string::npos);
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["summary"]["groups"], nlohmann::json::array({"cube"}));
+  EXPECT_GT(j["cases"].size(), 0u);
+  EXPECT_FALSE(fs::exists("-"));
+  EXPECT_TRUE(fs::is_empty(dir));
+}
+
 TEST_F(StabilityCli, OutputFolderAndQuiet) {
   const CliResult r = run("stability -q --cases cube --markdown '" + (dir / "t.md").string() + "' -o '" +
                     (dir / "rep").string() + "'");
