@@ -526,6 +526,8 @@ int run_profile(const ProfileOptions& opt) {
       }
     }
     sr.covered = vecs[0].x.size();
+    size_t total = 0;  // recorded vectors over every site
+    for (const auto& v : vecs) total += v.x.size();
     // The baseline every method's time is also given relative to (measured alternately with it).
     const CubeSpec baseline_spec = parse_methods("math:float").front().cube;
     const tex::SamplerCube baseline_sampler = sampler_for(baseline_spec, nullptr);
@@ -612,11 +614,6 @@ int run_profile(const ProfileOptions& opt) {
 
       // Micro-benchmark of the normalization alone, on the vectors of every site.
       {
-        const size_t total = [&] {
-          size_t t = 0;
-          for (const auto& v : vecs) t += v.x.size();
-          return t;
-        }();
         cgp::TextureCounters before = cgp::thread_texture_counters();
         for (size_t k = 0; k < sites.size(); ++k) evaluate(sampler, vecs[k], nx, ny, nz);
         const cgp::TextureCounters after = cgp::thread_texture_counters();
@@ -692,26 +689,23 @@ int run_profile(const ProfileOptions& opt) {
     // timing phase of the scene rather than taken together; a change of the machine's speed
     // during the phase then reaches every method alike. A row is finished once it has a sample.
     if (opt.timing && !g_interrupted && !timed.empty()) {
-      size_t total = 0;
-      for (const auto& v : vecs) total += v.x.size();
       std::vector<float> nx, ny, nz;
-      // Each micro-benchmark sample evaluates every site's vectors `passes` times, enough for
-      // about 10 ms of thread CPU time, so that the clock's resolution and one interruption do
-      // not matter; math:float runs alternately with it for the ratio.
-      auto micro = [&](const tex::SamplerCube& smp, int passes) {
+      // One pass: every site's vectors once, in thread CPU time. A micro-benchmark sample is
+      // `passes` of them, enough for about 10 ms, so that the clock's resolution and one
+      // interruption do not matter; math:float passes alternate with them for the ratio.
+      auto pass = [&](const tex::SamplerCube& smp) {
         const double t0 = thread_cpu_ns();
-        for (int p = 0; p < passes; ++p)
-          for (size_t k = 0; k < sites.size(); ++k) evaluate(smp, vecs[k], nx, ny, nz);
+        for (size_t k = 0; k < sites.size(); ++k) evaluate(smp, vecs[k], nx, ny, nz);
         return thread_cpu_ns() - t0;
       };
       // Warm-up (caches, the first frame's page faults), each method's number of passes and frames.
       for (Timed& t : timed) {
-        const double once = std::max(1.0, micro(t.sampler, 1));
+        const double once = std::max(1.0, pass(t.sampler));
         t.passes = static_cast<int>(std::clamp(std::ceil(kMicroTargetNs / once), 1.0, 1000.0));
         t.frames_one = frames_per_sample(t.one->render().stats.ms_caller_cpu);
         if (t.all) t.frames_all = frames_per_sample(frame_ms(t.all->render().stats));
       }
-      (void)micro(baseline_sampler, 1);
+      (void)pass(baseline_sampler);
       (void)baseline->render();
       const double per_vector = static_cast<double>(std::max<size_t>(1, total));
       for (int r = 0; r < opt.repeats && !g_interrupted; ++r) {
@@ -726,7 +720,7 @@ int run_profile(const ProfileOptions& opt) {
           // The method and math:float alternate pass by pass, so that a change of the machine's
           // speed within the sample meets both alike.
           double a = 0, b = 0;
-          for (int p = 0; p < t.passes; ++p) a += micro(t.sampler, 1), b += micro(baseline_sampler, 1);
+          for (int p = 0; p < t.passes; ++p) a += pass(t.sampler), b += pass(baseline_sampler);
           t.normalize_ns.push_back(a / (static_cast<double>(t.passes) * per_vector));
           t.normalize_ratio.push_back(a / std::max(1.0, b));
           // One thread (inline): the draw's CPU time (see thread_cpu_ns), alternating with a
