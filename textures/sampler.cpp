@@ -738,8 +738,26 @@ CGT_INLINE void vgather_bilinear(const int32_t* base, vi row0, vi row1, vi x0, v
 }
 
 /// Channel c of packed texels (r | g << 8 | b << 16 | a << 24) as its byte, and as byte / 255.0f.
+/// With AVX-512 the quotient comes without a division: q = x * (1/255), then one correction
+/// q + (x − 255 q) * (1/255) in fused multiply-adds. For the 256 bytes that is the correctly
+/// rounded x / 255 (the plain product is not, for 126 of them); SamplerFast's
+/// EveryByteDecodesAsItsDivisionBy255 checks all of them. Two FMAs and a multiply cost less than
+/// one 16-lane division, and a bilinear RGB8 lookup decodes 12 channels.
 CGT_INLINE vi vbyte(vi p, int c) { return (p >> (8 * c)) & 255; }
-CGT_INLINE vf vunorm8(vi p, int c) { return stdx::static_simd_cast<vf>(vbyte(p, c)) / 255.0f; }
+CGT_INLINE vf vunorm8(vi p, int c) {
+  const vf x = stdx::static_simd_cast<vf>(vbyte(p, c));
+#if defined(__AVX512F__)
+  alignas(64) float a[kW];
+  x.copy_to(a, stdx::vector_aligned);
+  const __m512 vx = _mm512_load_ps(a), r = _mm512_set1_ps(1.0f / 255.0f);
+  const __m512 q = _mm512_mul_ps(vx, r);
+  const __m512 e = _mm512_fnmadd_ps(q, _mm512_set1_ps(255.0f), vx);
+  _mm512_store_ps(a, _mm512_fmadd_ps(e, r, q));
+  return vf(a, stdx::vector_aligned);
+#else
+  return x / 255.0f;
+#endif
+}
 
 /// One level slot per lane: the level's size and offset. Broadcast when every lane has the same
 /// slot (a 2D texture's usual case: one level for the 4 quads of a batch); when only the level is
@@ -748,6 +766,9 @@ CGT_INLINE vf vunorm8(vi p, int c) { return stdx::static_simd_cast<vf>(vbyte(p, 
 struct SlotInfo {
   vi off, w, h;
   vf fw, fh, iw, ih;
+  /// Lanes at per-lane offsets into levels of slot k's size.
+  SlotInfo(const PackedLevels& T, vi offsets, int k)
+      : off(offsets), w(T.w[k]), h(T.h[k]), fw(T.fw[k]), fh(T.fh[k]), iw(T.iw[k]), ih(T.ih[k]) {}
   SlotInfo(const PackedLevels& T, const int32_t* slot, bool uniform_slot, bool uniform_size) {
     const int k = slot[0];
     if (uniform_slot) {
@@ -969,6 +990,49 @@ CGT_FLATTEN void fast_chunk(const int32_t* tex, const PackedLevels& T, const Fas
   if constexpr (NC == 3) std::fill(out + 3 * n + base, out + 3 * n + base + m, 1.0f);
 }
 
+/// Level 0 with the mag filter for 16 lanes (lanes m … 15 padding), written to out as fast_chunk
+/// does: what fast_chunk gives when FastLanes::choose chose lambda 0 for every lane, without the
+/// per-lane arrays.
+template <int NC, bool kHw, Wrap WS, Wrap WT>
+CGT_FLATTEN void level0_chunk(const int32_t* tex, const SlotInfo& info, vf s, vf t, bool lin, float* out, int n,
+                             int base, int m) {
+  FastAcc<kHw> r[4];
+  if (lin) fast_pass<NC, kHw, WS, WT, true>(tex, info, s, t, r);
+  else fast_pass<NC, kHw, WS, WT, false>(tex, info, s, t, r);
+  for (int c = 0; c < NC; ++c) {
+    if constexpr (kHw) store_lanes(hw_one(r[c]), out + c * n + base, m);
+    else store_lanes(r[c], out + c * n + base, m);
+  }
+  if constexpr (NC == 3) std::fill(out + 3 * n + base, out + 3 * n + base + m, 1.0f);
+}
+
+/// Whether quad_lambda without a bias gives 0 for each of the 4 quads of 16 lanes (rho <= 1 or
+/// NaN: magnified), rho computed with its operations 16 lanes at once (each lane its quad's).
+/// Without AVX-512: false, and lane_lambdas decides.
+CGT_INLINE bool quads_magnified(const float* s, const float* t, float w0, float h0) {
+#if defined(__AVX512F__)
+  const __mmask16 all = 0xFFFF;
+  const __m512i i0 = _mm512_set_epi32(12, 12, 12, 12, 8, 8, 8, 8, 4, 4, 4, 4, 0, 0, 0, 0);
+  const __m512i i1 = _mm512_maskz_add_epi32(all, i0, _mm512_set1_epi32(1));
+  const __m512i i2 = _mm512_maskz_add_epi32(all, i0, _mm512_set1_epi32(2));
+  const __m512 vs = _mm512_loadu_ps(s), vt = _mm512_loadu_ps(t);
+  const __m512 s0 = _mm512_maskz_permutexvar_ps(all, i0, vs), t0 = _mm512_maskz_permutexvar_ps(all, i0, vt);
+  const __m512 vw = _mm512_set1_ps(w0), vh = _mm512_set1_ps(h0);
+  const __m512 dudx = _mm512_mul_ps(_mm512_sub_ps(_mm512_maskz_permutexvar_ps(all, i1, vs), s0), vw);
+  const __m512 dvdx = _mm512_mul_ps(_mm512_sub_ps(_mm512_maskz_permutexvar_ps(all, i1, vt), t0), vh);
+  const __m512 dudy = _mm512_mul_ps(_mm512_sub_ps(_mm512_maskz_permutexvar_ps(all, i2, vs), s0), vw);
+  const __m512 dvdy = _mm512_mul_ps(_mm512_sub_ps(_mm512_maskz_permutexvar_ps(all, i2, vt), t0), vh);
+  const __m512 rx = _mm512_maskz_sqrt_ps(all, _mm512_add_ps(_mm512_mul_ps(dudx, dudx), _mm512_mul_ps(dvdx, dvdx)));
+  const __m512 ry = _mm512_maskz_sqrt_ps(all, _mm512_add_ps(_mm512_mul_ps(dudy, dudy), _mm512_mul_ps(dvdy, dvdy)));
+  // std::max(rx, ry): rx < ry ? ry : rx.
+  const __m512 rho = _mm512_mask_blend_ps(_mm512_cmp_ps_mask(rx, ry, _CMP_LT_OQ), rx, ry);
+  return _mm512_cmp_ps_mask(rho, _mm512_set1_ps(1.0f), _CMP_GT_OQ) == 0;
+#else
+  (void)s, (void)t, (void)w0, (void)h0;
+  return false;
+#endif
+}
+
 template <int NC, bool kHw, Wrap WS, Wrap WT>
 void sample2D_fast(const Texture2D& tex, const SamplerState& st, const float* s, const float* t, int n, float* out,
                    float lod, uint64_t& texels) {
@@ -979,9 +1043,19 @@ void sample2D_fast(const Texture2D& tex, const SamplerState& st, const float* s,
   const auto* tx = reinterpret_cast<const int32_t*>(tex.packed().data());
   alignas(64) float lam[kW];
   alignas(64) const int32_t zero[kW] = {};
+  // Level 0 under the mag filter: lambda 0, choose_levels' magnification (no bias, no LOD at all,
+  // or quads_magnified).
+  const SlotInfo level0(T, vi(T.off[0]), 0);
+  const bool lin0 = filter_is_linear(st.mag_filter);
+  const bool quad_lod = lod_needed && n % 4 == 0;
   FastLanes L;
   for (int base = 0; base < n; base += kW) {
     const int m = std::min(kW, n - base);
+    if (m == kW && (!lod_needed || (quad_lod && st.lod_bias == 0.0f && quads_magnified(s + base, t + base, T.fw[0], T.fh[0])))) {
+      level0_chunk<NC, kHw, WS, WT>(tx, level0, vload(s + base), vload(t + base), lin0, out, n, base, m);
+      texels += static_cast<uint64_t>(m) * (lin0 ? 4u : 1u);
+      continue;
+    }
     if (lod_needed) {
       if (n % 4 == 0) lane_lambdas(s + base, t + base, m, T.fw[0], T.fh[0], lod, st.lod_bias, lam);
       else std::fill(lam, lam + m, lod + st.lod_bias);
@@ -994,8 +1068,8 @@ void sample2D_fast(const Texture2D& tex, const SamplerState& st, const float* s,
 }
 
 /// select_face on 16 lanes: the same comparisons and operations per lane, without branches.
-/// face_base[i] = face * kMaxLevels; s, t the face coordinates.
-CGT_INLINE void vselect_face(vf x, vf y, vf z, int32_t* face_base, float* s, float* t) {
+/// face_index the face, fs and ft the face coordinates.
+CGT_INLINE void vselect_face(vf x, vf y, vf z, vi& face_index, vf& fs, vf& ft) {
   const auto nan = !(x == x) || !(y == y) || !(z == z);
   const vf ax = stdx::abs(x), ay = stdx::abs(y), az = stdx::abs(z);
   const auto zs = az >= ax && az >= ay;
@@ -1017,16 +1091,64 @@ CGT_INLINE void vselect_face(vf x, vf y, vf z, int32_t* face_base, float* s, flo
   where(zs, sc) = -x;
   where(zs && z >= 0.0f, sc) = x;
   where(zs, tc) = -y;
-  vf fs = 0.5f * (sc / ma + 1.0f), ft = 0.5f * (tc / ma + 1.0f);
+  fs = 0.5f * (sc / ma + 1.0f), ft = 0.5f * (tc / ma + 1.0f);
   where(!(fs == fs), fs) = 0.5f;
   where(!(ft == ft), ft) = 0.5f;
   const auto centre = nan || ma == 0.0f;
   where(centre, face) = 4.0f;
   where(centre, fs) = 0.5f;
   where(centre, ft) = 0.5f;
-  (stdx::static_simd_cast<vi>(face) * kMaxLevels).copy_to(face_base, stdx::vector_aligned);
+  face_index = stdx::static_simd_cast<vi>(face);
+}
+/// The same, as arrays: face_base[i] = face * kMaxLevels.
+CGT_INLINE void vselect_face(vf x, vf y, vf z, int32_t* face_base, float* s, float* t) {
+  vi face;
+  vf fs, ft;
+  vselect_face(x, y, z, face, fs, ft);
+  (face * kMaxLevels).copy_to(face_base, stdx::vector_aligned);
   fs.copy_to(s, stdx::vector_aligned);
   ft.copy_to(t, stdx::vector_aligned);
+}
+
+/// lanes 0 … m−1 of the vectors at x + base, y + base, z + base; padding lanes the zero vector
+/// (the +Z centre).
+CGT_INLINE void load_direction(const float* x, const float* y, const float* z, int base, int m, vf& vx, vf& vy,
+                               vf& vz) {
+  if (m == kW) {
+    vx = vload(x + base), vy = vload(y + base), vz = vload(z + base);
+    return;
+  }
+  alignas(64) float px[kW] = {}, py[kW] = {}, pz[kW] = {};
+  std::memcpy(px, x + base, sizeof(float) * static_cast<size_t>(m));
+  std::memcpy(py, y + base, sizeof(float) * static_cast<size_t>(m));
+  std::memcpy(pz, z + base, sizeof(float) * static_cast<size_t>(m));
+  vx = vf(px, stdx::vector_aligned), vy = vf(py, stdx::vector_aligned), vz = vf(pz, stdx::vector_aligned);
+}
+
+/// A cube lookup without level of detail (needs_lod false: one level, or no mip selection and the
+/// same texel filter for min and mag), the normalization cube map's case. Every lane samples level
+/// 0 with the mag filter, which is what FastLanes::choose gives for lambda 0, so nothing is chosen
+/// per lane; a lane's texel offset is its face's (all faces' levels have one size), from a
+/// multiply when the faces lie at one stride, else a gather.
+template <int NC, bool kHw, Wrap WS, Wrap WT>
+CGT_FLATTEN void sampleCube_level0(const TextureCube& cube, const SamplerState& st, const float* x, const float* y,
+                                   const float* z, int n, float* out, uint64_t& texels) {
+  const PackedLevels& T = cube.packed_levels();
+  const auto* tx = reinterpret_cast<const int32_t*>(cube.packed().data());
+  const bool lin = filter_is_linear(st.mag_filter);
+  const int32_t off0 = T.off[0], stride = T.off[kMaxLevels] - T.off[0];
+  bool strided = true;
+  for (int f = 1; f < 6; ++f) strided = strided && T.off[f * kMaxLevels] == off0 + f * stride;
+  for (int base = 0; base < n; base += kW) {
+    const int m = std::min(kW, n - base);
+    vf vx, vy, vz, s, t;
+    vi face;
+    load_direction(x, y, z, base, m, vx, vy, vz);
+    vselect_face(vx, vy, vz, face, s, t);
+    const SlotInfo info(T, strided ? off0 + face * stride : vgather(T.off, face * kMaxLevels), 0);
+    level0_chunk<NC, kHw, WS, WT>(tx, info, s, t, lin, out, n, base, m);
+  }
+  texels += static_cast<uint64_t>(n) * (lin ? 4u : 1u);
 }
 
 template <int NC, bool kHw, Wrap WS, Wrap WT>
@@ -1037,22 +1159,19 @@ CGT_FLATTEN void sampleCube_fast(const TextureCube& cube, const SamplerState& st
   const int q = nl - 1;
   const float size = static_cast<float>(cube.size());
   const bool lod_needed = needs_lod(st, nl);
+  if (!lod_needed) {
+    sampleCube_level0<NC, kHw, WS, WT>(cube, st, x, y, z, n, out, texels);
+    return;
+  }
   const auto* tx = reinterpret_cast<const int32_t*>(cube.packed().data());
   alignas(64) float lam[kW];
   alignas(64) int32_t face_base[kW];
   FastLanes L;
   for (int base = 0; base < n; base += kW) {
     const int m = std::min(kW, n - base);
-    if (m == kW) {
-      vselect_face(vload(x + base), vload(y + base), vload(z + base), face_base, L.s, L.t);
-    } else {  // padding lanes: the zero vector (the +Z centre)
-      alignas(64) float px[kW] = {}, py[kW] = {}, pz[kW] = {};
-      std::memcpy(px, x + base, sizeof(float) * static_cast<size_t>(m));
-      std::memcpy(py, y + base, sizeof(float) * static_cast<size_t>(m));
-      std::memcpy(pz, z + base, sizeof(float) * static_cast<size_t>(m));
-      vselect_face(vf(px, stdx::vector_aligned), vf(py, stdx::vector_aligned), vf(pz, stdx::vector_aligned),
-                   face_base, L.s, L.t);
-    }
+    vf vx, vy, vz;
+    load_direction(x, y, z, base, m, vx, vy, vz);
+    vselect_face(vx, vy, vz, face_base, L.s, L.t);
     if (lod_needed) {
       if (n % 4 == 0) {
         for (int b = 0; b < m; b += 4) {

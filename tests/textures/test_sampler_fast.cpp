@@ -9,6 +9,7 @@
 #include <random>
 #include <vector>
 
+#include "pipeline/counters.h"
 #include "textures/normalmap.h"
 #include "textures/normcube.h"
 #include "textures/sampler_reference.h"
@@ -105,6 +106,56 @@ TEST(SamplerFast, Matches2DReferenceBitForBit) {
                 if (HasFailure()) return;
               }
   EXPECT_GT(fast_runs, 600);  // the fast path was taken (3 textures x 6 x 2 x 4 x 2 x 5, less NPOT repeat)
+}
+
+TEST(SamplerFast, MagnifiedBatchesMatchReference) {
+  // Batches whose four quads are all magnified (rho <= 1, rho exactly 1, NaN differences) take the
+  // fast path's level-0 shortcut; batches with one quad just above rho = 1 do not. Both must give
+  // the reference's bits and its texel counts, for every filter pair, wrap and precision.
+  std::mt19937 rng(23);
+  tex::Texture2D texture = tex::make_normal_map(tex::brick_height_field(64), {}, tex::Format::RGB8);
+  std::uniform_real_distribution<float> u(-2.0f, 3.0f), r(0.0f, 1.0f);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  auto& ctr = cgp::thread_texture_counters();
+  int batches = 0;
+  for (Filter minf : kFilters)
+    for (Filter magf : {Filter::Nearest, Filter::Linear})
+      for (Wrap w : {Wrap::Repeat, Wrap::ClampToEdge})
+        for (Precision p : {Precision::Exact, Precision::Hardware})
+          for (int variant = 0; variant < 4; ++variant) {
+            const int n = 64;
+            std::vector<float> s(n), t(n);
+            for (int q = 0; q < n; q += 4) {
+              // rho (in level-0 texels) in [0, 1], exactly 1, or just above it (variant 3, one quad).
+              float step = r(rng) / 64.0f;
+              if (q % 16 == 4) step = 1.0f / 64.0f;
+              if (variant == 3 && q == 8) step = std::nextafter(1.0f, 2.0f) / 64.0f;
+              const float s0 = u(rng), t0 = u(rng);
+              const bool diag = rng() % 2;
+              s[q] = s0, t[q] = t0;
+              s[q + 1] = s0 + (diag ? 0.6f : 1.0f) * step, t[q + 1] = t0 + (diag ? 0.8f * step : 0.0f);
+              s[q + 2] = s0, t[q + 2] = t0 + step;
+              s[q + 3] = s[q + 1], t[q + 3] = t[q + 2];
+              if (variant == 2 && q % 16 == 12) s[q + 1] = nan;  // NaN rho: magnified
+              if (variant == 1 && q % 16 == 0) t[q + 2] = nan;
+            }
+            tex::Sampler2D smp{.texture = &texture, .unit = 6};
+            smp.state = {.min_filter = minf, .mag_filter = magf, .wrap_s = w, .wrap_t = w, .precision = p};
+            ASSERT_TRUE(tex::detail::fast_path_applies(smp));
+            std::vector<float> a(4 * static_cast<size_t>(n)), b(a.size());
+            const uint64_t t0 = ctr.texels[6];
+            tex::sample2D(smp, s.data(), t.data(), n, a.data());
+            const uint64_t fast_texels = ctr.texels[6] - t0;
+            tex::detail::sample2D_reference(smp, s.data(), t.data(), n, b.data());
+            const uint64_t ref_texels = ctr.texels[6] - t0 - fast_texels;
+            SCOPED_TRACE(::testing::Message() << "min " << tex::to_string(minf) << " mag " << tex::to_string(magf)
+                                              << " variant " << variant);
+            expect_same(a, b, "sample2D");
+            EXPECT_EQ(fast_texels, ref_texels);
+            if (HasFailure()) return;
+            batches += n / 16;
+          }
+  EXPECT_EQ(batches, 6 * 2 * 2 * 2 * 4 * 4);
 }
 
 TEST(SamplerFast, EveryByteDecodesAsItsDivisionBy255) {
