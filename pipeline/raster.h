@@ -6,9 +6,11 @@
 // test, depth is tested and written per 4x4 block before shading (the programs write no depth and
 // never discard, so early depth gives the same image as late depth) and quads with no passing
 // pixel are not shaded. Quads with a live pixel are packed into batches of N lanes (N/4 quads)
-// for the fragment program; a batch is flushed when full and at the end of each triangle, so
-// triangles stay ordered. Quad packing never changes a value: everything a lane computes depends
-// only on its own quad.
+// for the fragment program, in rasterization order; a batch is flushed when full and at the end
+// of the tile, and may hold quads of several triangles: the quads are written in batch order, so
+// a later triangle's pixel still lands after an earlier one's, and the depth test (done before
+// batching) has already seen the earlier triangle's depth. Quad packing never changes a value:
+// everything a lane computes depends only on its own quad.
 //
 // Fast paths (the same arithmetic as the plain loops kept for builds without AVX-512, so images
 // are bit-identical whichever path or lane mode runs): a 4x4 block's barycentrics come from one
@@ -215,11 +217,11 @@ class TileRaster {
       live_any_ = false;
       for (int by = ry0_ & ~15; by <= ry1_; by += 16)
         for (int bx = rx0_ & ~15; bx <= rx1_; bx += 16) block16(bx, by, full_tile);
-      flush();
       if (full_tile) ++st_.tiles_full;
       else if (live_any_) ++st_.tiles_partial;
       else ++st_.tiles_empty;
     }
+    flush();  // the tile's last quads (a batch may hold quads of several triangles)
     out_ += st_;  // counted locally: no cache line shared with other threads' tiles
   }
 
@@ -244,14 +246,19 @@ class TileRaster {
         return true;
     return false;
   }
-  /// Pixels of the 4x4 block at (x, y) inside the region (bounding box within tile and scissor).
+  /// Bits lo … hi of a 4-bit field (none when lo > hi); lo >= 0, hi <= 3.
+  static unsigned bit_range(int lo, int hi) {
+    return lo > hi ? 0u : (0xFu >> (3 - hi)) & (0xFu << lo) & 0xFu;
+  }
+  /// Pixels of the 4x4 block at (x, y) inside the region (bounding box within tile and scissor):
+  /// its columns x + i and rows y + j inside the region, bit 4*j + i.
   unsigned region_mask(int x, int y) const {
-    unsigned cols = 0, m = 0;
-    for (int i = 0; i < 4; ++i)
-      if (x + i >= rx0_ && x + i <= rx1_) cols |= 1u << i;
-    for (int j = 0; j < 4; ++j)
-      if (y + j >= ry0_ && y + j <= ry1_) m |= cols << (4 * j);
-    return m;
+    const unsigned cols = bit_range(std::max(0, rx0_ - x), std::min(3, rx1_ - x));
+    const unsigned rows = bit_range(std::max(0, ry0_ - y), std::min(3, ry1_ - y));
+    // Row j of the result is cols when bit j of rows is set.
+    const unsigned row_nibbles = (rows & 1u) * 0x000Fu | ((rows >> 1) & 1u) * 0x00F0u |
+                                 ((rows >> 2) & 1u) * 0x0F00u | ((rows >> 3) & 1u) * 0xF000u;
+    return (cols * 0x1111u) & row_nibbles;
   }
 
   void block16(int bx, int by, bool full_tile) {
@@ -270,30 +277,35 @@ class TileRaster {
     ++st_.blocks16_partial;
     unsigned rej = 0, acc = 0xFFFFu;  // per 4x4 block k = 4*j + i: rejected(), accepted()
     if (!full_tile) classify4(bx, by, rej, acc);
-    for (int j = 0; j < 4; ++j) {
-      const int y = by + 4 * j;
-      if (y + 3 < ry0_ || y > ry1_) continue;
-      for (int i = 0; i < 4; ++i) {
-        const int x = bx + 4 * i;
-        if (x + 3 < rx0_ || x > rx1_) continue;
-        const int k = 4 * j + i;
-        unsigned mask = region_mask(x, y);
-        if (!full_tile) {
-          if ((rej >> k) & 1u) {
-            ++st_.blocks4_empty;
-            continue;
-          }
-          if (!((acc >> k) & 1u)) mask &= pixel_mask(x, y);
-        }
-        if (mask == 0) {
-          ++st_.blocks4_empty;
-          continue;
-        }
-        if (mask == 0xFFFFu) ++st_.blocks4_full;
-        else ++st_.blocks4_partial;
-        block4(x, y, mask);
+    // The 4x4 blocks that meet the region (the 4x4 block at (bx + 4i, by + 4j) is bit 4*j + i:
+    // the same bit layout as region_mask's pixels, one level up), in row-major order as before.
+    const unsigned meet = region_mask4(bx, by);
+    st_.blocks4_empty += static_cast<uint64_t>(std::popcount(meet & rej));
+    for (unsigned left = meet & ~rej; left != 0; left &= left - 1) {
+      const int k = std::countr_zero(left);
+      const int x = bx + 4 * (k & 3), y = by + 4 * (k >> 2);
+      unsigned mask = region_mask(x, y);
+      if (!((acc >> k) & 1u)) mask &= pixel_mask(x, y);
+      if (mask == 0) {
+        ++st_.blocks4_empty;
+        continue;
       }
+      if (mask == 0xFFFFu) ++st_.blocks4_full;
+      else ++st_.blocks4_partial;
+      block4(x, y, mask);
     }
+  }
+
+  /// The 4x4 blocks of the 16x16 block at (bx, by) that meet the region, bit 4*j + i for the block
+  /// at (bx + 4i, by + 4j): region_mask of the 16x16 block in units of 4 pixels.
+  unsigned region_mask4(int bx, int by) const {
+    const auto first = [](int lo, int b) { return std::max(0, (lo - b) >> 2); };  // lo - b >= -15
+    const auto last = [](int hi, int b) { return std::min(3, hi < b ? -1 : (hi - b) >> 2); };
+    const unsigned cols = bit_range(first(rx0_, bx), last(rx1_, bx));
+    const unsigned rows = bit_range(first(ry0_, by), last(ry1_, by));
+    const unsigned row_nibbles = (rows & 1u) * 0x000Fu | ((rows >> 1) & 1u) * 0x00F0u |
+                                 ((rows >> 2) & 1u) * 0x0F00u | ((rows >> 3) & 1u) * 0xF000u;
+    return (cols * 0x1111u) & row_nibbles;
   }
 
   /// rejected(x, y, 3, 3) and accepted(x, y, 3, 3) of the 16 4x4 blocks of the 16x16 block at
