@@ -23,6 +23,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cstdint>
 #include <cstring>
@@ -485,13 +486,19 @@ class TileRaster {
 #endif
   }
 
-  static unsigned quad_bits(unsigned m, int qx, int qy) {
+  static constexpr unsigned quad_bits(unsigned m, int qx, int qy) {
     return ((m >> (qy * 4 + qx)) & 3u) | (((m >> ((qy + 1) * 4 + qx)) & 3u) << 2);
   }
-  /// Row-major 4x4 mask (bit 4*y + x) -> quad-lane order (bit 4*q + l).
+  /// Two pixel rows (8 bits, row-major) -> their two quads' lanes (quad 0 in bits 0–3, quad 1 in 4–7).
+  static constexpr std::array<uint8_t, 256> kRowPairToQuads = [] {
+    std::array<uint8_t, 256> t{};
+    for (unsigned b = 0; b < 256; ++b) t[b] = static_cast<uint8_t>(quad_bits(b, 0, 0) | quad_bits(b, 2, 0) << 4);
+    return t;
+  }();
+  /// Row-major 4x4 mask (bit 4*y + x) -> quad-lane order (bit 4*q + l): rows 0–1 are quads 0–1,
+  /// rows 2–3 quads 2–3.
   static unsigned to_quad_order(unsigned m) {
-    if (m == 0xFFFFu) return m;
-    return quad_bits(m, 0, 0) | quad_bits(m, 2, 0) << 4 | quad_bits(m, 0, 2) << 8 | quad_bits(m, 2, 2) << 12;
+    return kRowPairToQuads[m & 0xFFu] | static_cast<unsigned>(kRowPairToQuads[(m >> 8) & 0xFFu]) << 8;
   }
 
   /// Perspective-correct varyings of 16 lanes: a0 + (b1*d1 + b2*d2) / (b0*iw0 + b1*iw1 + b2*iw2),

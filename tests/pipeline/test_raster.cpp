@@ -284,6 +284,40 @@ std::vector<Vertex> square(const cgp::Framebuffer& fb, float z) {
 }
 }  // namespace
 
+TEST(Order, LaterTrianglesWinInsideOneBatch) {
+  // Eight layers of one draw over the same 2x2 pixels (4..5, 4..5), each layer two triangles of
+  // one quad (a 16-lane batch holds four such quads: quads of several triangles on the same
+  // pixels), no depth test, layer k's colour (k + 1)/8 in TEXCOORD0: every pixel ends with the last
+  // layer's colour, in both lane modes. With a depth test, later and nearer (z falling) still
+  // wins, and later but farther (z rising) loses to the first layer.
+  for (cgp::LaneMode lanes : {cgp::LaneMode::Simd, cgp::LaneMode::Scalar})
+    for (int depth_case = 0; depth_case < 3; ++depth_case) {
+      cgp::Framebuffer fb(16, 16, {.depth = true});
+      fb.clear({0, 0, 0, 0}, 1.0f);
+      RasterState st;
+      st.depth_test = depth_case > 0;
+      st.depth_func = CompareFunc::Less;
+      std::vector<testprog::Vertex> v;
+      for (int k = 0; k < 8; ++k) {
+        const float c = static_cast<float>(k + 1) / 8.0f;
+        const float dz = 0.1f * static_cast<float>(k);
+        const float z = depth_case == 2 ? -0.5f + dz : 0.5f - dz;
+        const F4 col{c, c, c, 1.0f};
+        for (const auto& [x, y] : {std::pair{4.0, 4.0}, {6.0, 4.0}, {6.0, 6.0}, {4.0, 4.0}, {6.0, 6.0}, {4.0, 6.0}})
+          v.push_back(win(fb, x, y, z, 1.0f, col));
+      }
+      const cgp::FrameStats s = draw<testprog::InterpFP>(fb, st, v, {}, {}, lanes);
+      SCOPED_TRACE(::testing::Message() << "depth case " << depth_case
+                                        << (lanes == cgp::LaneMode::Simd ? " simd" : " scalar"));
+      EXPECT_EQ(s.quads, depth_case == 2 ? 2u : 16u);  // farther layers fail the test before shading
+      EXPECT_EQ(s.fragments_passed_depth, depth_case == 2 ? 4u : 32u);
+      const int want = depth_case == 2 ? 32 : 255;  // the first layer (1/8) or the last (8/8)
+      for (int y = 4; y <= 5; ++y)
+        for (int x = 4; x <= 5; ++x) EXPECT_EQ(px(fb, x, y)[0], want) << "pixel " << x << "," << y;
+      EXPECT_EQ(count_lit(fb), 4);
+    }
+}
+
 TEST(Depth, NearerWinsInEitherOrder) {
   for (bool near_first : {true, false}) {
     cgp::Framebuffer fb(64, 64, {.depth = true});
