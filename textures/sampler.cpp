@@ -790,11 +790,15 @@ struct SlotInfo {
 /// Per-level accumulator: float values (Exact) or 8.16 fixed-point codes (Hardware).
 template <bool kHw> using FastAcc = std::conditional_t<kHw, vu, vf>;
 
-/// One level per lane, LINEAR or NEAREST for all 16 lanes; r[c] for c < NC.
-template <int NC, bool kHw, Wrap WS, Wrap WT, bool kLin>
+/// One level per lane, LINEAR or NEAREST for all 16 lanes; r[c] for c < NC. kInUnit: the
+/// coordinates are known to lie in [0, 1] (a cube face's, from vselect_face), where sanitize()
+/// changes nothing.
+template <int NC, bool kHw, Wrap WS, Wrap WT, bool kLin, bool kInUnit = false>
 CGT_INLINE void fast_pass(const int32_t* tex, const SlotInfo& L, vf s, vf t, FastAcc<kHw> (&r)[4]) {
-  s = vsanitize(s);
-  t = vsanitize(t);
+  if constexpr (!kInUnit) {
+    s = vsanitize(s);
+    t = vsanitize(t);
+  }
   if constexpr (kLin) {
     const vf u = s * L.fw - 0.5f, v = t * L.fh - 0.5f;
     const vf fu = vfloor(u), fv = vfloor(v);
@@ -992,13 +996,13 @@ CGT_FLATTEN void fast_chunk(const int32_t* tex, const PackedLevels& T, const Fas
 
 /// Level 0 with the mag filter for 16 lanes (lanes m … 15 padding), written to out as fast_chunk
 /// does: what fast_chunk gives when FastLanes::choose chose lambda 0 for every lane, without the
-/// per-lane arrays.
-template <int NC, bool kHw, Wrap WS, Wrap WT>
+/// per-lane arrays. kInUnit as fast_pass.
+template <int NC, bool kHw, Wrap WS, Wrap WT, bool kInUnit = false>
 CGT_FLATTEN void level0_chunk(const int32_t* tex, const SlotInfo& info, vf s, vf t, bool lin, float* out, int n,
                              int base, int m) {
   FastAcc<kHw> r[4];
-  if (lin) fast_pass<NC, kHw, WS, WT, true>(tex, info, s, t, r);
-  else fast_pass<NC, kHw, WS, WT, false>(tex, info, s, t, r);
+  if (lin) fast_pass<NC, kHw, WS, WT, true, kInUnit>(tex, info, s, t, r);
+  else fast_pass<NC, kHw, WS, WT, false, kInUnit>(tex, info, s, t, r);
   for (int c = 0; c < NC; ++c) {
     if constexpr (kHw) store_lanes(hw_one(r[c]), out + c * n + base, m);
     else store_lanes(r[c], out + c * n + base, m);
@@ -1146,7 +1150,8 @@ CGT_FLATTEN void sampleCube_level0(const TextureCube& cube, const SamplerState& 
     load_direction(x, y, z, base, m, vx, vy, vz);
     vselect_face(vx, vy, vz, face, s, t);
     const SlotInfo info(T, strided ? off0 + face * stride : vgather(T.off, face * kMaxLevels), 0);
-    level0_chunk<NC, kHw, WS, WT>(tx, info, s, t, lin, out, n, base, m);
+    // vselect_face's s and t lie in [0, 1]: |sc|, |tc| <= |ma|, and NaN, 0 and inf/inf give 0.5.
+    level0_chunk<NC, kHw, WS, WT, true>(tx, info, s, t, lin, out, n, base, m);
   }
   texels += static_cast<uint64_t>(n) * (lin ? 4u : 1u);
 }
