@@ -1011,8 +1011,11 @@ CGT_FLATTEN void level0_chunk(const int32_t* tex, const SlotInfo& info, vf s, vf
 }
 
 /// Whether quad_lambda without a bias gives 0 for each of the 4 quads of 16 lanes (rho <= 1 or
-/// NaN: magnified), rho computed with its operations 16 lanes at once (each lane its quad's).
-/// Without AVX-512: false, and lane_lambdas decides.
+/// NaN: magnified), from its differences 16 lanes at once (each lane its quad's). Without the
+/// square roots: for a float X >= 0, sqrt(X) > 1 exactly when X > 1 + 2^-23 (sqrt(1 + 2^-23)
+/// rounds to 1, sqrt(1 + 2^-22) to 1 + 2^-23), so with rx = sqrt(X), ry = sqrt(Y) and
+/// rho = std::max(rx, ry) (rx when rx is NaN or ry is), rho > 1 exactly when X is not NaN and
+/// X > 1 + 2^-23 or Y > 1 + 2^-23. Without AVX-512: false, and lane_lambdas decides.
 CGT_INLINE bool quads_magnified(const float* s, const float* t, float w0, float h0) {
 #if defined(__AVX512F__)
   const __mmask16 all = 0xFFFF;
@@ -1026,11 +1029,13 @@ CGT_INLINE bool quads_magnified(const float* s, const float* t, float w0, float 
   const __m512 dvdx = _mm512_mul_ps(_mm512_sub_ps(_mm512_maskz_permutexvar_ps(all, i1, vt), t0), vh);
   const __m512 dudy = _mm512_mul_ps(_mm512_sub_ps(_mm512_maskz_permutexvar_ps(all, i2, vs), s0), vw);
   const __m512 dvdy = _mm512_mul_ps(_mm512_sub_ps(_mm512_maskz_permutexvar_ps(all, i2, vt), t0), vh);
-  const __m512 rx = _mm512_maskz_sqrt_ps(all, _mm512_add_ps(_mm512_mul_ps(dudx, dudx), _mm512_mul_ps(dvdx, dvdx)));
-  const __m512 ry = _mm512_maskz_sqrt_ps(all, _mm512_add_ps(_mm512_mul_ps(dudy, dudy), _mm512_mul_ps(dvdy, dvdy)));
-  // std::max(rx, ry): rx < ry ? ry : rx.
-  const __m512 rho = _mm512_mask_blend_ps(_mm512_cmp_ps_mask(rx, ry, _CMP_LT_OQ), rx, ry);
-  return _mm512_cmp_ps_mask(rho, _mm512_set1_ps(1.0f), _CMP_GT_OQ) == 0;
+  const __m512 x = _mm512_add_ps(_mm512_mul_ps(dudx, dudx), _mm512_mul_ps(dvdx, dvdx));
+  const __m512 y = _mm512_add_ps(_mm512_mul_ps(dudy, dudy), _mm512_mul_ps(dvdy, dvdy));
+  const __m512 edge = _mm512_set1_ps(0x1.000002p0f);  // 1 + 2^-23
+  const __mmask16 minified = static_cast<__mmask16>(
+      _mm512_cmp_ps_mask(x, x, _CMP_ORD_Q) &
+      (_mm512_cmp_ps_mask(x, edge, _CMP_GT_OQ) | _mm512_cmp_ps_mask(y, edge, _CMP_GT_OQ)));
+  return minified == 0;
 #else
   (void)s, (void)t, (void)w0, (void)h0;
   return false;
