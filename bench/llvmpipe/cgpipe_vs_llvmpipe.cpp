@@ -12,6 +12,7 @@
 //   child:  for each scene, normalize method and size: prepares both renderers, times the first
 //           frame, warms up, then alternates timed frames (GL: clear + draw + glFinish; cgpipe:
 //           clear + Pipeline::draw), compares final images and coverage-only renders.
+#include <sched.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -21,6 +22,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cerrno>
 #include <cstring>
 #include <ctime>
 #include <filesystem>
@@ -92,6 +94,7 @@ struct Options {
   int softpipe_size = 512, softpipe_frames = 5;
   std::string json_path;
   std::string keep_images;
+  int pin_cpu = -1;  // >= 0: the one-thread and inline children run wholly on this CPU
   // child only
   std::string child_driver;  // "llvmpipe" or "softpipe"
   int child_threads = 1;
@@ -108,7 +111,20 @@ std::string image_name(const std::string& who, int threads, const std::string& s
 
 // ---- child --------------------------------------------------------------------------------------
 
+/// Pins the calling thread, and so every thread it starts afterwards (llvmpipe's rasterizer
+/// threads, cgpipe's pool), to one CPU.
+void pin_to_cpu(int cpu) {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(cpu, &set);
+  if (sched_setaffinity(0, sizeof set, &set) != 0)
+    throw std::runtime_error("--pin-one-thread " + std::to_string(cpu) + ": cannot run on that CPU (" +
+                             std::strerror(errno) + ")");
+}
+
 int run_child(const Options& o) {
+  // Before the GL context exists: its threads inherit the affinity.
+  if (o.pin_cpu >= 0 && o.child_threads <= 1) pin_to_cpu(o.pin_cpu);
   lpbench::GlReference gl;
   json out;
   out["driver"] = o.child_driver;
@@ -317,6 +333,7 @@ int run_parent(const Options& o, const std::string& self) {
                                      "--frames", std::to_string(c.frames), "--warmup", std::to_string(o.warmup),
                                      "--image-size", std::to_string(o.image_size)};
     if (!c.cgpipe) args.push_back("--child-no-cgpipe");
+    if (o.pin_cpu >= 0) args.insert(args.end(), {"--pin-one-thread", std::to_string(o.pin_cpu)});
     std::fprintf(stderr, "running %s with LP_NUM_THREADS=%d, sizes %s\n", c.driver.c_str(), c.threads, c.sizes.c_str());
     const int rc = spawn_child(args, {{"GALLIUM_DRIVER", c.driver},
                                       {"LP_NUM_THREADS", std::to_string(c.threads)},
@@ -333,6 +350,9 @@ int run_parent(const Options& o, const std::string& self) {
   // ---- tables ----
   std::ostringstream md;
   md << "Machine: " << machine << ".\n";
+  if (o.pin_cpu >= 0)
+    md << "One-thread and inline rows (and softpipe): the whole child process pinned to CPU " << o.pin_cpu
+       << " (both renderers' threads on one core); other rows unpinned.\n";
   for (const auto& c : all["children"])
     md << "- " << c["driver"].get<std::string>() << " LP_NUM_THREADS=" << c["threads"].get<int>() << ": GL_RENDERER \""
        << c["renderer"].get<std::string>() << "\", " << c["version"].get<std::string>() << "\n";
@@ -485,6 +505,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--json", o.json_path, "also write every sample and comparison as JSON");
   app.add_option("--keep-images", o.keep_images, "keep the RGBA dumps (raw, bottom-up) in this directory");
+  app.add_option("--pin-one-thread", o.pin_cpu,
+                 "run the one-thread and inline rows (and softpipe) wholly on this CPU, so that both renderers' "
+                 "threads share one core")
+      ->check(CLI::Range(0, CPU_SETSIZE - 1));
   app.add_option("--child", o.child_driver)->group("");
   app.add_option("--child-threads", o.child_threads)->group("");
   app.add_option("--child-result", o.child_result)->group("");
