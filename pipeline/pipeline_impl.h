@@ -131,26 +131,38 @@ void clear_tile(const RasterShared<K>& sh, int tiles_x, uint32_t tile) {
   }
 }
 
+/// Appends `list` to `out` as S stretches of consecutive entries (the last ones shorter), taken in
+/// turn: stretch 0's first, stretch 1's first … stretch S−1's first, then each one's second …
+/// (for 10 entries and S = 2: 0 5 1 6 2 7 3 8 4 9). Every entry once; S = 1 keeps the order.
+inline void append_interleaved(const std::vector<uint32_t>& list, size_t S, std::vector<uint32_t>& out) {
+  const size_t n = list.size(), len = (n + S - 1) / S;
+  for (size_t i = 0; i < len; ++i)
+    for (size_t s = 0; s < S; ++s)
+      if (s * len + i < n) out.push_back(list[s * len + i]);
+}
+
 template <class VP, class FP, class L, bool kDepth, bool kDump>
 void raster_tiles(const TriangleSetup<VaryingLayout<VP, FP>::K>& su,
                   const RasterShared<VaryingLayout<VP, FP>::K>& sh, const typename FP::Uniforms& fu,
                   ThreadPool* pool, FrameStats& total) {
   const auto& active = su.active_tiles();
-  // Jobs taken at the same time (consecutive indices) get tiles S apart, never neighbours: two
-  // threads writing horizontally adjacent tiles fight over the cache lines at the tile seam
-  // (the hardware's adjacent-line prefetch included). The image does not depend on the order.
-  const size_t S = static_cast<size_t>(std::max(2, pool ? pool->threads() : 1));
+  // Jobs taken at the same time (consecutive indices) come from S different stretches of the
+  // tile list, so that the threads write far apart in the framebuffer (other tile rows, other
+  // pages): tiles of one row, even a few apart, share pages, and the hardware's prefetchers then
+  // pull in lines another core is writing. The image does not depend on the order.
+  const size_t S = static_cast<size_t>(std::max(1, pool ? pool->threads() : 1));
   const size_t all = static_cast<size_t>(su.tiles_x()) * static_cast<size_t>(su.tiles_y());
   std::vector<uint32_t> tiles;
   tiles.reserve(sh.clear ? all : active.size());
-  for (size_t s = 0; s < S; ++s)
-    for (size_t i = s; i < active.size(); i += S) tiles.push_back(active[i]);
+  append_interleaved(active, S, tiles);
   const size_t shaded = tiles.size();
   if (sh.clear) {  // then every tile no triangle touches, to be cleared only
     std::vector<uint8_t> is_active(all, 0);
     for (uint32_t t : active) is_active[t] = 1;
+    std::vector<uint32_t> idle;
     for (size_t t = 0; t < all; ++t)
-      if (!is_active[t]) tiles.push_back(static_cast<uint32_t>(t));
+      if (!is_active[t]) idle.push_back(static_cast<uint32_t>(t));
+    append_interleaved(idle, S, tiles);
   }
   std::vector<FrameStats> per(shaded);
   auto job = [&](int j) {

@@ -1,6 +1,7 @@
 // Interpolation, determinism across threads and lane modes, explain(), dumps, counters.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
@@ -134,6 +135,27 @@ TEST(Determinism, SameImageForAnyThreadCount) {
     EXPECT_EQ(r.stats.fragments_passed_depth, ref.stats.fragments_passed_depth);
     EXPECT_EQ(r.stats.quads, ref.stats.quads);
   }
+}
+
+TEST(TileOrder, StretchesTakenInTurn) {
+  const auto order = [](uint32_t n, size_t S) {
+    std::vector<uint32_t> list(n), out{7u};  // out keeps what it had
+    for (uint32_t i = 0; i < n; ++i) list[i] = 100 + i;
+    cgp::detail::append_interleaved(list, S, out);
+    return out;
+  };
+  EXPECT_EQ(order(10, 2), (std::vector<uint32_t>{7, 100, 105, 101, 106, 102, 107, 103, 108, 104, 109}));
+  EXPECT_EQ(order(10, 3), (std::vector<uint32_t>{7, 100, 104, 108, 101, 105, 109, 102, 106, 103, 107}));
+  EXPECT_EQ(order(4, 1), (std::vector<uint32_t>{7, 100, 101, 102, 103}));
+  EXPECT_EQ(order(2, 5), (std::vector<uint32_t>{7, 100, 101}));
+  EXPECT_EQ(order(0, 4), (std::vector<uint32_t>{7}));
+  for (uint32_t n : {1u, 17u, 1024u, 1031u})
+    for (size_t S : {1u, 2u, 3u, 16u}) {
+      std::vector<uint32_t> o = order(n, S);
+      ASSERT_EQ(o.size(), n + 1u) << n << " " << S;
+      std::sort(o.begin() + 1, o.end());
+      for (uint32_t i = 0; i < n; ++i) ASSERT_EQ(o[i + 1], 100 + i) << "every entry once: " << n << " " << S;
+    }
 }
 
 TEST(Determinism, ScalarAndSimdLanesAreBitIdentical) {
