@@ -41,6 +41,14 @@ if(CGPIPE_PORTABLE)
 elseif(CGPIPE_NATIVE)
   target_compile_options(cgpipe_flags INTERFACE -march=native)
 endif()
+# libstdc++'s <experimental/simd> is not right under Clang for the AVX-512 mask ABI: with Clang 14
+# and libstdc++ 12, `where(mask, v) = x` on 16-lane AVX-512 masks leaves v as it was (newer pairs
+# stop at a static_assert in simd_x86.h). GCC is fine. Clang builds (the fuzz preset) therefore stop
+# at AVX2, whose paths give the same bits; the fuzz target sample_csv checks them against the
+# scalar reference.
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang" AND NOT CGPIPE_PORTABLE)
+  target_compile_options(cgpipe_flags INTERFACE -mno-avx512f)
+endif()
 if(CGPIPE_SANITIZE)
   target_compile_options(cgpipe_flags INTERFACE -fsanitize=${CGPIPE_SANITIZE} -fno-omit-frame-pointer
                          -fno-sanitize-recover=all)

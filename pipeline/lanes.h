@@ -22,10 +22,12 @@
 #endif
 #include <type_traits>
 
-// clang 14 with libstdc++ 12 at -O0 with AVX-512 mishandles simd masks in where() (observed: a
-// select returned the wrong operand). Every optimised build, and every g++ build, is correct.
-#if defined(__clang__) && !defined(__OPTIMIZE__) && defined(__AVX512F__)
-#error "cgpipe: clang at -O0 with AVX-512 miscompiles std::experimental::simd masks; build with -O1 or higher"
+// clang with libstdc++'s <experimental/simd> mishandles the AVX-512 mask ABI: with clang 14 and
+// libstdc++ 12, where(mask, v) = x on 16-lane masks leaves v unchanged at -O2 as at -O0 (a select
+// returned the wrong operand; newer pairs stop at a static_assert in simd_x86.h). Every g++ build
+// is correct; CMakeLists.txt builds clang without AVX-512 (-mno-avx512f).
+#if defined(__clang__) && defined(__AVX512F__)
+#error "cgpipe: clang with AVX-512 miscompiles std::experimental::simd masks; add -mno-avx512f or use g++"
 #endif
 
 namespace cg {

@@ -594,6 +594,10 @@ void fill_constant(float* out, int n, float r, float g, float b, float a) {
 //     to_index clamp at ±4e18 applies (both give 0 there); CLAMP_TO_EDGE as clamp(fl, 0, size − 1);
 //   - byte / 255.0f is the kUnorm8 table's value (the table is that division);
 //   - the level choice is choose_levels itself, once per quad.
+// The reason, and the remedy, are in pipeline/lanes.h.
+#if defined(__clang__) && defined(__AVX512F__)
+#error "cgpipe: clang with AVX-512 miscompiles std::experimental::simd masks; add -mno-avx512f or use g++"
+#endif
 namespace stdx = std::experimental;
 constexpr int kW = 16;
 using vf = stdx::fixed_size_simd<float, kW>;

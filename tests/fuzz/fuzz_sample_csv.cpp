@@ -1,10 +1,12 @@
 // The CSV reader of `cgpipe sample` (programs/cmd_textures.h): any bytes either give coordinates
 // (finite numbers, the right count per row) or the documented CommandError (exit code 3, the line
 // number); each coordinate read is then sampled through a small cube map and the brick normal map,
-// as `cgpipe sample` does. The first byte picks 2D or cube and the sampler state.
+// as `cgpipe sample` does, and must give the scalar reference's bits. The first byte picks 2D or
+// cube and the sampler state.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <sstream>
 #include <string>
 
@@ -12,6 +14,7 @@
 #include "textures/normalmap.h"
 #include "textures/normcube.h"
 #include "textures/sampler.h"
+#include "textures/sampler_reference.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
@@ -36,16 +39,19 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     for (const auto& c : rows) {
       for (int i = 0; i < components; ++i)
         if (!std::isfinite(c[i])) __builtin_trap();
-      float r[4];
+      // The vectorised fast path must give the scalar reference's bits.
+      float r[4], ref[4];
       if (is_cube) {
         tex::SamplerCube s{.texture = &cube, .state = st, .method = tex::NormalizeMethod::CubeMap};
         tex::sampleCube(s, &c[0], &c[1], &c[2], 1, r, 0.0f);
+        tex::detail::sampleCube_reference(s, &c[0], &c[1], &c[2], 1, ref, 0.0f);
       } else {
         tex::Sampler2D s{.texture = &brick, .state = st};
         tex::sample2D(s, &c[0], &c[1], 1, r, 0.0f);
+        tex::detail::sample2D_reference(s, &c[0], &c[1], 1, ref, 0.0f);
       }
-      for (float v : r)
-        if (std::isnan(v)) __builtin_trap();
+      for (int i = 0; i < 4; ++i)
+        if (std::isnan(r[i]) || std::memcmp(&r[i], &ref[i], sizeof(float)) != 0) __builtin_trap();
     }
   } catch (const cgprog::CommandError& e) {
     if (e.exit_code != cgprog::kExitInput) __builtin_trap();

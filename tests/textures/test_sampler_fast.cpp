@@ -231,6 +231,35 @@ TEST(SamplerFast, MatchesCubeReferenceBitForBit) {
           }
 }
 
+TEST(SamplerFast, CubeAxesOneAtATimeMatchReference) {
+  // fuzz_sample_csv's corpus/sample_csv/cube_repeat_axes.csv: one lookup per call (15 padding
+  // lanes) along each axis of the 4² Toolkit cube map, the way `cgpipe sample` calls it. Under
+  // clang with AVX-512 the fast path returned wrong texels here (CMakeLists.txt, pipeline/lanes.h).
+  const tex::TextureCube cube = tex::make_normalization_cube(4, tex::Format::RGB8, tex::CubeEncoding::Toolkit);
+  const std::array<std::array<float, 3>, 7> dirs = {
+      {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}, {0, 0, 0}}};
+  int lookups = 0;
+  for (Filter minf : kFilters)
+    for (Filter magf : {Filter::Nearest, Filter::Linear})
+      for (Wrap w : {Wrap::Repeat, Wrap::ClampToEdge})
+        for (Precision p : {Precision::Exact, Precision::Hardware}) {
+          tex::SamplerCube smp{.texture = &cube, .method = tex::NormalizeMethod::CubeMap};
+          smp.state = {.min_filter = minf, .mag_filter = magf, .wrap_s = w, .wrap_t = w, .precision = p};
+          ASSERT_TRUE(tex::detail::fast_path_applies(smp));
+          for (const auto& d : dirs) {
+            std::vector<float> a(4), b(4);
+            tex::sampleCube(smp, &d[0], &d[1], &d[2], 1, a.data(), 0.0f);
+            tex::detail::sampleCube_reference(smp, &d[0], &d[1], &d[2], 1, b.data(), 0.0f);
+            SCOPED_TRACE(::testing::Message() << "min " << tex::to_string(minf) << " mag " << tex::to_string(magf)
+                                              << " direction " << d[0] << "," << d[1] << "," << d[2]);
+            expect_same(a, b, "sampleCube");
+            if (HasFailure()) return;
+            ++lookups;
+          }
+        }
+  EXPECT_EQ(lookups, 6 * 2 * 2 * 2 * 7);
+}
+
 /// Coordinates on and around both edges of a size-texel axis (and beyond them): texel edges,
 /// centres and points just inside / outside each, from −1.5 to +2.5 texture widths.
 std::vector<float> edge_coords(int size) {
