@@ -741,6 +741,62 @@ CGT_INLINE void vgather_bilinear(const int32_t* base, vi row0, vi row1, vi x0, v
 #endif
 }
 
+/// The same 4 bilinear texels when every lane's footprint lies in one window of 4 rows x 16 texels
+/// of one level (w x h texels, w >= 16): the window starts at lane 0's row minus one and at its
+/// column minus 7, moved inside the level, and its rows are 4 vector loads (rows outside the level
+/// are never loaded: no lane indexes them). Each texel vector is then two 32-entry permutes (rows 0-1
+/// and 2-3 of the window) and a blend, instead of two 64-bit gathers: fewer micro-operations, and
+/// nearly every batch of a normalization cube map (16 lanes of 4 neighbouring quads, a few texels
+/// apart on one face) and of a magnified 2D texture takes it. The texels are the ones the gathers
+/// would fetch, so nothing changes in the result. False (nothing written) when some lane lies
+/// outside the window or on another face (offset), and without AVX-512.
+CGT_INLINE bool vwindow_bilinear(const int32_t* base, int w, int h, vi off, vi x0, vi x1, vi y0, vi y1, vi& p00,
+                                 vi& p10, vi& p01, vi& p11) {
+#if defined(__AVX512F__)
+  if (w < 16) return false;
+  const __mmask16 all = 0xFFFF;
+  alignas(64) int32_t o[kW], a0[kW], a1[kW], b0[kW], b1[kW];
+  off.copy_to(o, stdx::vector_aligned);
+  const __m512i vo = _mm512_load_si512(o);
+  if (_mm512_cmpneq_epi32_mask(vo, _mm512_set1_epi32(o[0])) != 0) return false;  // another face
+  x0.copy_to(a0, stdx::vector_aligned), x1.copy_to(a1, stdx::vector_aligned);
+  y0.copy_to(b0, stdx::vector_aligned), y1.copy_to(b1, stdx::vector_aligned);
+  const int xb = std::clamp(a0[0] - 7, 0, w - 16), yb = b0[0] - 1;
+  const __m512i vxb = _mm512_set1_epi32(xb), vyb = _mm512_set1_epi32(yb);
+  // Window coordinates; a lane outside it has one below 0 (its high bits set) or above 15 (3).
+  const __m512i lx0 = _mm512_maskz_sub_epi32(all, _mm512_load_si512(a0), vxb);
+  const __m512i lx1 = _mm512_maskz_sub_epi32(all, _mm512_load_si512(a1), vxb);
+  const __m512i ly0 = _mm512_maskz_sub_epi32(all, _mm512_load_si512(b0), vyb);
+  const __m512i ly1 = _mm512_maskz_sub_epi32(all, _mm512_load_si512(b1), vyb);
+  if (_mm512_test_epi32_mask(_mm512_or_si512(lx0, lx1), _mm512_set1_epi32(~15)) != 0 ||
+      _mm512_test_epi32_mask(_mm512_or_si512(ly0, ly1), _mm512_set1_epi32(~3)) != 0)
+    return false;
+  __m512i R[4];
+  for (int k = 0; k < 4; ++k) {
+    const int row = yb + k;
+    R[k] = row >= 0 && row < h ? _mm512_loadu_si512(base + o[0] + static_cast<ptrdiff_t>(row) * w + xb)
+                               : _mm512_setzero_si512();
+  }
+  const __m512i one = _mm512_set1_epi32(1), two = _mm512_set1_epi32(2);
+  // Window rows 0-1 as one 32-entry table (index bit 4: row 1), rows 2-3 as another; bit 1 of the
+  // window row picks the table.
+  const auto fetch = [&](__m512i lx, __m512i ly) {
+    const __m512i idx = _mm512_or_si512(lx, _mm512_maskz_slli_epi32(all, _mm512_and_si512(ly, one), 4));
+    const __m512i lo = _mm512_maskz_permutex2var_epi32(all, R[0], idx, R[1]);
+    const __m512i hi = _mm512_maskz_permutex2var_epi32(all, R[2], idx, R[3]);
+    alignas(64) int32_t r[kW];
+    _mm512_store_si512(r, _mm512_mask_blend_epi32(_mm512_test_epi32_mask(ly, two), lo, hi));
+    return vi(r, stdx::vector_aligned);
+  };
+  p00 = fetch(lx0, ly0), p10 = fetch(lx1, ly0), p01 = fetch(lx0, ly1), p11 = fetch(lx1, ly1);
+  return true;
+#else
+  (void)base, (void)w, (void)h, (void)off, (void)x0, (void)x1, (void)y0, (void)y1;
+  (void)p00, (void)p10, (void)p01, (void)p11;
+  return false;
+#endif
+}
+
 /// Channel c of packed texels (r | g << 8 | b << 16 | a << 24) as its byte, and as byte / 255.0f.
 /// With AVX-512 the quotient comes without a division: q = x * (1/255), then one correction
 /// q + (x − 255 q) * (1/255) in fused multiply-adds. For the 256 bytes that is the correctly
@@ -770,11 +826,14 @@ CGT_INLINE vf vunorm8(vi p, int c) {
 struct SlotInfo {
   vi off, w, h;
   vf fw, fh, iw, ih;
+  int w0 = 0, h0 = 0;  ///< every lane's level size, when it is one (else 0)
   /// Lanes at per-lane offsets into levels of slot k's size.
   SlotInfo(const PackedLevels& T, vi offsets, int k)
-      : off(offsets), w(T.w[k]), h(T.h[k]), fw(T.fw[k]), fh(T.fh[k]), iw(T.iw[k]), ih(T.ih[k]) {}
+      : off(offsets), w(T.w[k]), h(T.h[k]), fw(T.fw[k]), fh(T.fh[k]), iw(T.iw[k]), ih(T.ih[k]), w0(T.w[k]),
+        h0(T.h[k]) {}
   SlotInfo(const PackedLevels& T, const int32_t* slot, bool uniform_slot, bool uniform_size) {
     const int k = slot[0];
+    if (uniform_size) w0 = T.w[k], h0 = T.h[k];
     if (uniform_slot) {
       off = T.off[k];
     } else {
@@ -811,7 +870,8 @@ CGT_INLINE void fast_pass(const int32_t* tex, const SlotInfo& L, vf s, vf t, Fas
     const vi x1 = vwrap_next<WS>(fu, x0, L.w, L.fw), y1 = vwrap_next<WT>(fv, y0, L.h, L.fh);
     const vi row0 = L.off + y0 * L.w, row1 = L.off + y1 * L.w;
     vi p00, p10, p01, p11;
-    vgather_bilinear(tex, row0, row1, x0, x1, p00, p10, p01, p11);
+    if (!vwindow_bilinear(tex, L.w0, L.h0, L.off, x0, x1, y0, y1, p00, p10, p01, p11))
+      vgather_bilinear(tex, row0, row1, x0, x1, p00, p10, p01, p11);
     if constexpr (kHw) {
       const vu a1 = stdx::static_simd_cast<vu>(stdx::static_simd_cast<vi>(a * 256.0f + 0.5f));
       const vu b1 = stdx::static_simd_cast<vu>(stdx::static_simd_cast<vi>(b * 256.0f + 0.5f));

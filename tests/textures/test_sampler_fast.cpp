@@ -387,3 +387,83 @@ TEST(SamplerFast, CubeBilinearPairsAtTheEdgesMatchReference) {
 }
 
 }  // namespace
+
+namespace {
+/// 16 lanes (4 quads) a few texels apart around (s0, t0): the footprint of one 4x4 pixel block
+/// under magnification, the batches the fast path reads from a window of rows instead of gathers.
+void coherent_batch(std::mt19937& rng, float s0, float t0, float spread, float* s, float* t) {
+  std::uniform_real_distribution<float> j(-spread, spread);
+  for (int i = 0; i < 16; ++i) s[i] = s0 + j(rng), t[i] = t0 + j(rng);
+}
+}  // namespace
+
+// Batches whose 16 lanes lie close together (the window path), near every edge of the texture:
+// the window's first and last rows outside the level, its columns moved inside it, REPEAT wraps
+// inside a batch; random texels, so a wrong row or column shows.
+TEST(SamplerFast, CoherentBatchesMatchReference) {
+  std::mt19937 rng(21);
+  for (const int size : {16, 32, 64})
+    for (const tex::Format fmt : {tex::Format::RGB8, tex::Format::RGBA8}) {
+      const int bpp = fmt == tex::Format::RGB8 ? 3 : 4;
+      std::vector<uint8_t> d(static_cast<size_t>(size) * size * bpp);
+      for (auto& b : d) b = static_cast<uint8_t>(rng());
+      const tex::Texture2D img(fmt, size, size, d);
+      std::uniform_real_distribution<float> u(-0.1f, 1.1f);
+      const float edges[] = {0.0f, 1.0f, 0.5f / size, 1.0f - 0.5f / size, 7.5f / size, 1.0f - 15.5f / size};
+      for (Filter mag : {Filter::Linear, Filter::Nearest})
+        for (Wrap w : {Wrap::Repeat, Wrap::ClampToEdge})
+          for (Precision p : {Precision::Exact, Precision::Hardware}) {
+            tex::Sampler2D smp{.texture = &img};
+            smp.state.min_filter = smp.state.mag_filter = mag;
+            smp.state.wrap_s = smp.state.wrap_t = w;
+            smp.state.precision = p;
+            ASSERT_TRUE(tex::detail::fast_path_applies(smp));
+            constexpr int n = 16 * 24;
+            std::vector<float> s(n), t(n);
+            for (int b = 0; b < n / 16; ++b) {
+              const float s0 = b % 3 == 0 ? edges[rng() % 6] : u(rng), t0 = b % 2 == 0 ? edges[rng() % 6] : u(rng);
+              coherent_batch(rng, s0, t0, (b % 4 + 0.5f) / size, &s[16 * b], &t[16 * b]);
+            }
+            std::vector<float> a(4 * n), r(a.size());
+            tex::sample2D(smp, s.data(), t.data(), n, a.data());
+            tex::detail::sample2D_reference(smp, s.data(), t.data(), n, r.data());
+            expect_same(a, r, "sample2D");
+            if (HasFailure()) return;
+          }
+    }
+  // Cube maps: directions close together around points of every face, its edges and corners.
+  for (const int size : {16, 32, 64}) {
+    std::array<tex::Texture2D, 6> faces;
+    for (int f = 0; f < 6; ++f) {
+      std::vector<uint8_t> d(static_cast<size_t>(size) * size * 3);
+      for (auto& b : d) b = static_cast<uint8_t>(rng());
+      faces[f] = tex::Texture2D(tex::Format::RGB8, size, size, d);
+    }
+    const tex::TextureCube cube(faces);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    const float edges[] = {-1.0f, 1.0f, -0.999f, 0.999f, 0.0f, 1.0f - 15.0f / size};
+    for (Filter mag : {Filter::Linear, Filter::Nearest})
+      for (Precision p : {Precision::Exact, Precision::Hardware}) {
+        tex::SamplerCube smp{.texture = &cube};
+        smp.state.min_filter = smp.state.mag_filter = mag;
+        smp.state.precision = p;
+        ASSERT_TRUE(tex::detail::fast_path_applies(smp));
+        constexpr int n = 16 * 36;
+        std::vector<float> x(n), y(n), z(n);
+        for (int b = 0; b < n / 16; ++b) {
+          const int axis = b % 6;
+          const float a0 = b % 3 == 0 ? edges[rng() % 6] : u(rng), b0 = b % 2 == 0 ? edges[rng() % 6] : u(rng);
+          float* sc = axis / 2 == 0 ? &y[16 * b] : &x[16 * b];
+          float* tc = axis / 2 == 2 ? &y[16 * b] : &z[16 * b];
+          float* ma = axis / 2 == 0 ? &x[16 * b] : axis / 2 == 1 ? &y[16 * b] : &z[16 * b];
+          coherent_batch(rng, a0, b0, (b % 4 + 0.5f) / size, sc, tc);
+          for (int i = 0; i < 16; ++i) ma[i] = axis % 2 ? -1.0f : 1.0f;
+        }
+        std::vector<float> a(4 * n), r(a.size());
+        tex::sampleCube(smp, x.data(), y.data(), z.data(), n, a.data());
+        tex::detail::sampleCube_reference(smp, x.data(), y.data(), z.data(), n, r.data(), 0.0f);
+        expect_same(a, r, "sampleCube");
+        if (HasFailure()) return;
+      }
+  }
+}
