@@ -18,12 +18,21 @@ using nlohmann::json;
 
 namespace {
 
-fs::path temp_dir(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("cgpipe-test-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+/// A fresh folder for one test's output, removed with everything in it when the test is done.
+struct TempDir {
+  fs::path path;
+  explicit TempDir(const std::string& name)
+      : path(fs::temp_directory_path() / ("cgpipe-test-" + name + "-" + std::to_string(::getpid()))) {
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+};
 
 std::string slurp(const fs::path& p) {
   std::ifstream f(p);
@@ -43,10 +52,10 @@ const json& method(const json& scene, const std::string& label) {
 
 /// A small profile shared by the tests below (rendered once).
 struct SmallProfile {
-  fs::path dir;
+  TempDir folder{"profile"};  // removed at exit, after the last test that reads it
+  fs::path dir = folder.path;
   json report;
   SmallProfile() {
-    dir = temp_dir("profile");
     cgprog::ProfileOptions o;
     o.scenes = {"wall", "specular-wall"};
     o.size = 96;
@@ -109,7 +118,8 @@ TEST(Profile, WritesEveryRowAndFile) {
 }
 
 TEST(Profile, NoImagesWritesTheSameFiguresWithoutImages) {
-  const fs::path dir = temp_dir("profile-noimg");
+  const TempDir folder("profile-noimg");
+  const fs::path& dir = folder.path;
   cgprog::ProfileOptions o;
   o.scenes = {"wall"};
   o.size = 96;
@@ -241,14 +251,15 @@ TEST(Profile, MathFloatRatioToItselfIsAboutOne) {
 
 TEST(Profile, HtmlReportLoadsInHeadlessChromium) {
   const auto& p = small();
-  const fs::path profile_dir = temp_dir("chromium-profile");
+  const TempDir chromium_profile("chromium-profile");
+  const fs::path& profile_dir = chromium_profile.path;
   const fs::path dom = p.dir / "dom.html", log = p.dir / "chromium.log";
   const std::string cmd =
       "chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
       "--disable-background-networking --disable-component-update --disable-sync --enable-logging=stderr --v=0 "
       "--user-data-dir=" + profile_dir.string() + " --dump-dom 'file://" + (p.dir / "index.html").string() +
       "' > " + dom.string() + " 2> " + log.string();
-  ASSERT_EQ(std::system(cmd.c_str()), 0) << "chromium failed; see " << log;
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << "chromium failed:\n" << slurp(log);
   const std::string d = slurp(dom), l = slurp(log);
   // The page's own self-check ran (scripts work) and found every plot and table complete.
   EXPECT_NE(d.find("data-report-ok=\"yes\""), std::string::npos);
@@ -258,5 +269,4 @@ TEST(Profile, HtmlReportLoadsInHeadlessChromium) {
   EXPECT_NE(d.find("math:half"), std::string::npos);
   // No script errors on the console.
   EXPECT_EQ(l.find("Uncaught"), std::string::npos) << l;
-  fs::remove_all(profile_dir);
 }
