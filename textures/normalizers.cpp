@@ -4,7 +4,9 @@
 
 #include <bit>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
+#include <experimental/simd>
 
 namespace tex {
 
@@ -113,12 +115,166 @@ std::array<float, 3> normalize_one(MathNormalize m, float x, float y, float z) {
   return {x, y, z};
 }
 
+// ---- 16 lanes at a time ------------------------------------------------------------------------
+//
+// normalize_batch runs every method but Reference 16 vectors at a time, with the operations of
+// normalize_one in the same order (the build uses -ffp-contract=off), so that a profile times the
+// method and not a per-vector call: the same bits, which MathNormalize.BatchEqualsOneBitForBit
+// checks. The reciprocal square root estimate is SSE's rsqrtps, the same table as rsqrtss (not
+// AVX-512's 14-bit rsqrt14ps); fp16 rounding is F16C's conversion pair where the build has it
+// (round to nearest even, overflow to inf, subnormals kept, like round_to_half; NaN lanes keep
+// their input, as round_to_half does), else round_to_half per lane.
+namespace {
+#if defined(__clang__) && defined(__AVX512F__)
+#error "cgpipe: clang with AVX-512 miscompiles std::experimental::simd masks; add -mno-avx512f or use g++"
+#endif
+namespace stdx = std::experimental;
+constexpr int kW = 16;
+using vf = stdx::fixed_size_simd<float, kW>;
+
+/// sqrt on 16 lanes, correctly rounded as std::sqrt (with AVX-512 the zero-masked form: GCC 12's
+/// unmasked one trips -Wuninitialized inside the intrinsic header, PR105593).
+vf vsqrt(vf d) {
+  alignas(64) float a[kW];
+  d.copy_to(a, stdx::vector_aligned);
+#if defined(__AVX512F__)
+  _mm512_store_ps(a, _mm512_maskz_sqrt_ps(static_cast<__mmask16>(0xFFFF), _mm512_load_ps(a)));
+#else
+  for (int k = 0; k < kW; k += 4) _mm_store_ps(a + k, _mm_sqrt_ps(_mm_load_ps(a + k)));
+#endif
+  return vf(a, stdx::vector_aligned);
+}
+
+vf vrsqrt_estimate(vf d) {
+  alignas(64) float a[kW];
+  d.copy_to(a, stdx::vector_aligned);
+#if defined(__AVX512F__) && defined(__AVX512DQ__)
+  // The two halves in registers (a zmm store then ymm loads would miss store forwarding).
+  const __m512 v = _mm512_load_ps(a);
+  const __m256 lo = _mm256_rsqrt_ps(_mm512_maskz_extractf32x8_ps(static_cast<__mmask8>(0xFF), v, 0));
+  const __m256 hi = _mm256_rsqrt_ps(_mm512_maskz_extractf32x8_ps(static_cast<__mmask8>(0xFF), v, 1));
+  _mm512_store_ps(a, _mm512_maskz_insertf32x8(static_cast<__mmask16>(0xFFFF), _mm512_maskz_broadcast_f32x8(static_cast<__mmask16>(0xFFFF), lo), hi, 1));
+#elif defined(__AVX__)
+  for (int k = 0; k < kW; k += 8) _mm256_store_ps(a + k, _mm256_rsqrt_ps(_mm256_load_ps(a + k)));
+#else
+  for (int k = 0; k < kW; k += 4) _mm_store_ps(a + k, _mm_rsqrt_ps(_mm_load_ps(a + k)));
+#endif
+  return vf(a, stdx::vector_aligned);
+}
+
+vf vbit_trick_rsqrt(vf d) {
+  const vf half_d = 0.5f * d;
+  alignas(64) float a[kW];
+  alignas(64) uint32_t b[kW];
+  d.copy_to(a, stdx::vector_aligned);
+  std::memcpy(b, a, sizeof a);
+  for (int k = 0; k < kW; ++k) b[k] = 0x5f3759dfu - (b[k] >> 1);
+  std::memcpy(a, b, sizeof a);
+  const vf y(a, stdx::vector_aligned);
+  return y * (1.5f - half_d * y * y);
+}
+
+vf vround_to_half(vf x) {
+  alignas(64) float a[kW];
+  x.copy_to(a, stdx::vector_aligned);
+#if defined(__F16C__) && defined(__AVX__)
+  alignas(64) float r[kW];
+  for (int k = 0; k < kW; k += 8)
+    _mm256_store_ps(r + k, _mm256_cvtph_ps(_mm256_cvtps_ph(_mm256_load_ps(a + k), _MM_FROUND_TO_NEAREST_INT)));
+  for (int k = 0; k < kW; ++k) a[k] = a[k] != a[k] ? a[k] : r[k];
+#else
+  for (float& v : a) v = round_to_half(v);
+#endif
+  return vf(a, stdx::vector_aligned);
+}
+
+vf vround_to_fixed(vf x) {
+  alignas(64) float a[kW];
+  x.copy_to(a, stdx::vector_aligned);
+  for (float& v : a) v = round_to_fixed(v);
+  return vf(a, stdx::vector_aligned);
+}
+
+template <vf (*R)(vf)>
+void vwith_rounding(vf& x, vf& y, vf& z) {
+  x = R(x), y = R(y), z = R(z);
+  const vf d = R(R(R(x * x) + R(y * y)) + R(z * z));
+  const vf r = R(1.0f / R(vsqrt(d)));
+  x = R(x * r), y = R(y * r), z = R(z * r);
+}
+
+/// normalize_one(m, …) on 16 lanes, m not Reference.
+void normalize16(MathNormalize m, vf& x, vf& y, vf& z) {
+  switch (m) {
+    case MathNormalize::Float: {
+      const vf r = 1.0f / vsqrt(x * x + y * y + z * z);
+      x = x * r, y = y * r, z = z * r;
+      return;
+    }
+    case MathNormalize::RsqrtEstimate: {
+      const vf r = vrsqrt_estimate(x * x + y * y + z * z);
+      x = x * r, y = y * r, z = z * r;
+      return;
+    }
+    case MathNormalize::RsqrtNewton: {
+      const vf d = x * x + y * y + z * z;
+      vf r = vrsqrt_estimate(d);
+      r = r * (1.5f - 0.5f * d * r * r);
+      x = x * r, y = y * r, z = z * r;
+      return;
+    }
+    case MathNormalize::BitTrick: {
+      const vf r = vbit_trick_rsqrt(x * x + y * y + z * z);
+      x = x * r, y = y * r, z = z * r;
+      return;
+    }
+    case MathNormalize::Half: vwith_rounding<vround_to_half>(x, y, z); return;
+    case MathNormalize::Fixed: vwith_rounding<vround_to_fixed>(x, y, z); return;
+    case MathNormalize::Reference:
+    case MathNormalize::None: return;
+  }
+}
+
+/// normalize_batch, or with kRgba its range-compressed form 0.5 * n + 0.5 into out[c * n + i] with
+/// alpha 1 (nx, ny, nz unused).
+template <bool kRgba>
+void batch(MathNormalize m, const float* x, const float* y, const float* z, int n, float* nx, float* ny, float* nz,
+           float* out) {
+  int i = 0;
+  if (m != MathNormalize::Reference)
+    for (; i + kW <= n; i += kW) {
+      vf vx(x + i, stdx::element_aligned), vy(y + i, stdx::element_aligned), vz(z + i, stdx::element_aligned);
+      normalize16(m, vx, vy, vz);
+      if constexpr (kRgba) {
+        (0.5f * vx + 0.5f).copy_to(out + i, stdx::element_aligned);
+        (0.5f * vy + 0.5f).copy_to(out + n + i, stdx::element_aligned);
+        (0.5f * vz + 0.5f).copy_to(out + 2 * n + i, stdx::element_aligned);
+        vf(1.0f).copy_to(out + 3 * n + i, stdx::element_aligned);
+      } else {
+        vx.copy_to(nx + i, stdx::element_aligned);
+        vy.copy_to(ny + i, stdx::element_aligned);
+        vz.copy_to(nz + i, stdx::element_aligned);
+      }
+    }
+  for (; i < n; ++i) {
+    const auto r = normalize_one(m, x[i], y[i], z[i]);
+    if constexpr (kRgba) {
+      out[i] = 0.5f * r[0] + 0.5f, out[n + i] = 0.5f * r[1] + 0.5f, out[2 * n + i] = 0.5f * r[2] + 0.5f;
+      out[3 * n + i] = 1.0f;
+    } else {
+      nx[i] = r[0], ny[i] = r[1], nz[i] = r[2];
+    }
+  }
+}
+}  // namespace
+
 void normalize_batch(MathNormalize m, const float* x, const float* y, const float* z, int n, float* nx, float* ny,
                      float* nz) {
-  for (int i = 0; i < n; ++i) {
-    const auto r = normalize_one(m, x[i], y[i], z[i]);
-    nx[i] = r[0], ny[i] = r[1], nz[i] = r[2];
-  }
+  batch<false>(m, x, y, z, n, nx, ny, nz, nullptr);
+}
+
+void normalize_batch_rgba(MathNormalize m, const float* x, const float* y, const float* z, int n, float* out) {
+  batch<true>(m, x, y, z, n, nullptr, nullptr, nullptr, out);
 }
 
 }  // namespace tex

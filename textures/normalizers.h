@@ -36,8 +36,12 @@ float round_to_fixed(float x);
 /// (any NaN component: NaN; infinite components: the unit vector along the infinite ones);
 /// Fixed saturates (its range cannot hold a length above 2).
 std::array<float, 3> normalize_one(MathNormalize m, float x, float y, float z);
-/// Normalize n vectors (SoA). Output arrays may alias the inputs.
+/// Normalize n vectors (SoA), 16 at a time: the same bits as normalize_one. Output arrays may alias
+/// the inputs.
 void normalize_batch(MathNormalize m, const float* x, const float* y, const float* z, int n, float* nx,
                      float* ny, float* nz);
+/// The same, range-compressed as a texCUBE result: out[c * n + i] = 0.5 * n_c + 0.5 for c = 0, 1, 2
+/// and out[3 * n + i] = 1 (the sampler's form of a math stand-in for the cube map).
+void normalize_batch_rgba(MathNormalize m, const float* x, const float* y, const float* z, int n, float* out);
 
 }  // namespace tex

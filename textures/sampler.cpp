@@ -1428,14 +1428,7 @@ void sampleCube_any(const SamplerCube& sampler, const float* x, const float* y, 
     case NormalizeMethod::Math:
       if (sampler.math != 0 && sampler.math <= static_cast<uint8_t>(MathNormalize::None)) {
         // The profiler's other math normalizations (textures/normalizers.h), range-compressed.
-        const auto m = static_cast<MathNormalize>(sampler.math);
-        for (int i = 0; i < n; ++i) {
-          const auto v = normalize_one(m, x[i], y[i], z[i]);
-          out[i] = 0.5f * v[0] + 0.5f;
-          out[n + i] = 0.5f * v[1] + 0.5f;
-          out[2 * n + i] = 0.5f * v[2] + 0.5f;
-          out[3 * n + i] = 1.0f;
-        }
+        normalize_batch_rgba(static_cast<MathNormalize>(sampler.math), x, y, z, n, out);  // 16 lanes at a time
         break;
       }
       math_normalize_float(x, y, z, n, out);

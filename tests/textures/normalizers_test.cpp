@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <random>
+#include <vector>
 
 #include "textures/normalizers.h"
 
@@ -108,6 +111,49 @@ TEST(MathNormalize, BatchEqualsOne) {
       EXPECT_EQ(nx[k], r[0]);
       EXPECT_EQ(ny[k], r[1]);
       EXPECT_EQ(nz[k], r[2]);
+    }
+  }
+}
+
+// normalize_batch runs 16 lanes at a time (the tail per vector): the same bits as normalize_one
+// for every method, on random vectors and the hard ones (zero, tiny, subnormal, huge, inf, NaN,
+// values at fp16 and fixed rounding edges), in place too, and range-compressed as the sampler wants.
+TEST(MathNormalize, BatchEqualsOneBitForBit) {
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<float> u(-2.0f, 2.0f);
+  const float special[] = {0.0f,    -0.0f,     1e-30f,      -3e-39f,   65504.0f,      65520.0f, 1e30f,
+                           -1e38f,  INFINITY,  -INFINITY,   NAN,       0x1p-14f,      0x1p-25f, 0.5f / 1024,
+                           -1.5f / 1024, 1.9995f, -2.0f,    2047.5f / 1024, 6e-5f, 1.0f, -1.0f};
+  constexpr int n = 16 * 40 + 7;
+  std::vector<float> x(n), y(n), z(n);
+  for (int i = 0; i < n; ++i) {
+    x[i] = u(rng), y[i] = u(rng), z[i] = u(rng);
+    const int k = static_cast<int>(rng() % 6);
+    if (k == 0) x[i] = special[rng() % std::size(special)];
+    if (k == 1) y[i] = special[rng() % std::size(special)], z[i] = special[rng() % std::size(special)];
+    if (k == 2) x[i] *= 1e-20f, y[i] *= 1e-20f, z[i] *= 1e-20f;
+    if (k == 3) x[i] = y[i] = z[i] = 0.0f;
+  }
+  for (int mi = 0; mi <= static_cast<int>(MathNormalize::None); ++mi) {
+    const auto m = static_cast<MathNormalize>(mi);
+    std::vector<float> nx(n), ny(n), nz(n);
+    tex::normalize_batch(m, x.data(), y.data(), z.data(), n, nx.data(), ny.data(), nz.data());
+    std::vector<float> ix = x, iy = y, iz = z;  // in place
+    tex::normalize_batch(m, ix.data(), iy.data(), iz.data(), n, ix.data(), iy.data(), iz.data());
+    std::vector<float> rgba(4 * n);  // the sampler's range-compressed form
+    tex::normalize_batch_rgba(m, x.data(), y.data(), z.data(), n, rgba.data());
+    for (int i = 0; i < n; ++i) {
+      const auto r = tex::normalize_one(m, x[i], y[i], z[i]);
+      const float got[6] = {nx[i], ny[i], nz[i], ix[i], iy[i], iz[i]};
+      for (int c = 0; c < 6; ++c)
+        ASSERT_EQ(std::memcmp(&got[c], &r[c % 3], 4), 0)
+            << tex::to_string(m) << " vector " << i << " (" << x[i] << ", " << y[i] << ", " << z[i] << ") component "
+            << c % 3 << ": batch " << got[c] << ", one " << r[c % 3];
+      for (int c = 0; c < 3; ++c) {
+        const float want = 0.5f * r[c] + 0.5f;
+        ASSERT_EQ(std::memcmp(&rgba[c * n + i], &want, 4), 0) << tex::to_string(m) << " rgba, vector " << i;
+      }
+      ASSERT_EQ(rgba[3 * n + i], 1.0f);
     }
   }
 }
