@@ -6,7 +6,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <experimental/simd>
+
+#include "textures/simd16.h"
 
 namespace tex {
 
@@ -125,25 +126,7 @@ std::array<float, 3> normalize_one(MathNormalize m, float x, float y, float z) {
 // (round to nearest even, overflow to inf, subnormals kept, like round_to_half; NaN lanes keep
 // their input, as round_to_half does), else round_to_half per lane.
 namespace {
-#if defined(__clang__) && defined(__AVX512F__)
-#error "cgpipe: clang with AVX-512 miscompiles std::experimental::simd masks; add -mno-avx512f or use g++"
-#endif
-namespace stdx = std::experimental;
-constexpr int kW = 16;
-using vf = stdx::fixed_size_simd<float, kW>;
-
-/// sqrt on 16 lanes, correctly rounded as std::sqrt (with AVX-512 the zero-masked form: GCC 12's
-/// unmasked one trips -Wuninitialized inside the intrinsic header, PR105593).
-vf vsqrt(vf d) {
-  alignas(64) float a[kW];
-  d.copy_to(a, stdx::vector_aligned);
-#if defined(__AVX512F__)
-  _mm512_store_ps(a, _mm512_maskz_sqrt_ps(static_cast<__mmask16>(0xFFFF), _mm512_load_ps(a)));
-#else
-  for (int k = 0; k < kW; k += 4) _mm_store_ps(a + k, _mm_sqrt_ps(_mm_load_ps(a + k)));
-#endif
-  return vf(a, stdx::vector_aligned);
-}
+using namespace simd16;  // (textures/simd16.h refuses clang with AVX-512)
 
 vf vrsqrt_estimate(vf d) {
   alignas(64) float a[kW];
@@ -205,29 +188,17 @@ void vwith_rounding(vf& x, vf& y, vf& z) {
 
 /// normalize_one(m, …) on 16 lanes, m not Reference.
 void normalize16(MathNormalize m, vf& x, vf& y, vf& z) {
+  const auto scale = [&](vf r) { x = x * r, y = y * r, z = z * r; };
   switch (m) {
-    case MathNormalize::Float: {
-      const vf r = 1.0f / vsqrt(x * x + y * y + z * z);
-      x = x * r, y = y * r, z = z * r;
-      return;
-    }
-    case MathNormalize::RsqrtEstimate: {
-      const vf r = vrsqrt_estimate(x * x + y * y + z * z);
-      x = x * r, y = y * r, z = z * r;
-      return;
-    }
+    case MathNormalize::Float: scale(1.0f / vsqrt(x * x + y * y + z * z)); return;
+    case MathNormalize::RsqrtEstimate: scale(vrsqrt_estimate(x * x + y * y + z * z)); return;
     case MathNormalize::RsqrtNewton: {
       const vf d = x * x + y * y + z * z;
-      vf r = vrsqrt_estimate(d);
-      r = r * (1.5f - 0.5f * d * r * r);
-      x = x * r, y = y * r, z = z * r;
+      const vf r = vrsqrt_estimate(d);
+      scale(r * (1.5f - 0.5f * d * r * r));
       return;
     }
-    case MathNormalize::BitTrick: {
-      const vf r = vbit_trick_rsqrt(x * x + y * y + z * z);
-      x = x * r, y = y * r, z = z * r;
-      return;
-    }
+    case MathNormalize::BitTrick: scale(vbit_trick_rsqrt(x * x + y * y + z * z)); return;
     case MathNormalize::Half: vwith_rounding<vround_to_half>(x, y, z); return;
     case MathNormalize::Fixed: vwith_rounding<vround_to_fixed>(x, y, z); return;
     case MathNormalize::Reference:

@@ -22,6 +22,7 @@
 #include "textures/normalizers.h"
 #include "textures/normcube.h"
 #include "textures/sampler_reference.h"
+#include "textures/simd16.h"
 #include "textures/texel_codec.h"
 #include "textures/texture.h"
 
@@ -595,14 +596,8 @@ void fill_constant(float* out, int n, float r, float g, float b, float a) {
 //   - byte / 255.0f is the kUnorm8 table's value (the table is that division);
 //   - the level choice is choose_levels itself, once per quad.
 // The reason, and the remedy, are in pipeline/lanes.h.
-#if defined(__clang__) && defined(__AVX512F__)
-#error "cgpipe: clang with AVX-512 miscompiles std::experimental::simd masks; add -mno-avx512f or use g++"
-#endif
-namespace stdx = std::experimental;
-constexpr int kW = 16;
-using vf = stdx::fixed_size_simd<float, kW>;
-using vi = stdx::fixed_size_simd<int32_t, kW>;
-using vu = stdx::fixed_size_simd<uint32_t, kW>;
+// (textures/simd16.h refuses clang with AVX-512.)
+using namespace simd16;
 
 CGT_INLINE vf vload(const float* p) { return vf(p, stdx::element_aligned); }
 
@@ -617,19 +612,6 @@ CGT_INLINE vf vfloor(vf x) {
   return vf(a, stdx::vector_aligned);
 #else
   return stdx::floor(x);
-#endif
-}
-
-/// sqrt on 16 lanes (correctly rounded, as std::sqrt); with AVX-512 through the zero-masked form
-/// for the reason vfloor gives (GCC PR105593).
-CGT_INLINE vf vsqrt(vf x) {
-#if defined(__AVX512F__)
-  alignas(64) float a[kW];
-  x.copy_to(a, stdx::vector_aligned);
-  _mm512_store_ps(a, _mm512_maskz_sqrt_ps(static_cast<__mmask16>(0xFFFF), _mm512_load_ps(a)));
-  return vf(a, stdx::vector_aligned);
-#else
-  return stdx::sqrt(x);
 #endif
 }
 
