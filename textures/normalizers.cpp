@@ -121,10 +121,11 @@ std::array<float, 3> normalize_one(MathNormalize m, float x, float y, float z) {
 // normalize_batch runs every method but Reference 16 vectors at a time, with the operations of
 // normalize_one in the same order (the build uses -ffp-contract=off), so that a profile times the
 // method and not a per-vector call: the same bits, which MathNormalize.BatchEqualsOneBitForBit
-// checks. The reciprocal square root estimate is SSE's rsqrtps, the same table as rsqrtss (not
-// AVX-512's 14-bit rsqrt14ps); fp16 rounding is F16C's conversion pair where the build has it
-// (round to nearest even, overflow to inf, subnormals kept, like round_to_half; NaN lanes keep
-// their input, as round_to_half does), else round_to_half per lane.
+// checks. The reciprocal square root estimate is the SSE/AVX rsqrtps, the same table as rsqrtss
+// (not AVX-512's 14-bit rsqrt14ps); fixed rounding is round_to_fixed per lane; fp16 rounding is
+// F16C's conversion pair where the build has it (round to nearest even, overflow to inf,
+// subnormals kept, like round_to_half; NaN lanes keep their input, as round_to_half does), else
+// round_to_half per lane.
 namespace {
 using namespace simd16;  // (textures/simd16.h refuses clang with AVX-512)
 
@@ -136,7 +137,8 @@ vf vrsqrt_estimate(vf d) {
   const __m512 v = _mm512_load_ps(a);
   const __m256 lo = _mm256_rsqrt_ps(_mm512_maskz_extractf32x8_ps(static_cast<__mmask8>(0xFF), v, 0));
   const __m256 hi = _mm256_rsqrt_ps(_mm512_maskz_extractf32x8_ps(static_cast<__mmask8>(0xFF), v, 1));
-  _mm512_store_ps(a, _mm512_maskz_insertf32x8(static_cast<__mmask16>(0xFFFF), _mm512_maskz_broadcast_f32x8(static_cast<__mmask16>(0xFFFF), lo), hi, 1));
+  const auto all = static_cast<__mmask16>(0xFFFF);
+  _mm512_store_ps(a, _mm512_maskz_insertf32x8(all, _mm512_maskz_broadcast_f32x8(all, lo), hi, 1));
 #elif defined(__AVX__)
   for (int k = 0; k < kW; k += 8) _mm256_store_ps(a + k, _mm256_rsqrt_ps(_mm256_load_ps(a + k)));
 #else

@@ -727,9 +727,10 @@ CGT_INLINE void vgather_bilinear(const int32_t* base, vi row0, vi row1, vi x0, v
 /// of one level (w x h texels, w >= 16): the window starts at lane 0's row minus one and at its
 /// column minus 7, moved inside the level, and its rows are 4 vector loads (rows outside the level
 /// are never loaded: no lane indexes them). Each texel vector is then two 32-entry permutes (rows 0-1
-/// and 2-3 of the window) and a blend, instead of two 64-bit gathers: fewer micro-operations, and
-/// nearly every batch of a normalization cube map (16 lanes of 4 neighbouring quads, a few texels
-/// apart on one face) and of a magnified 2D texture takes it. The texels are the ones the gathers
+/// and 2-3 of the window) and a blend, instead of two 64-bit gathers: fewer micro-operations. About
+/// 3 batches in 4 of the Toolkit's 32² normalization cube map take it (16 lanes of neighbouring
+/// quads, a few texels apart on one face), and about half of a magnified 2D texture's in the
+/// specular wall and torus. The texels are the ones the gathers
 /// would fetch, so nothing changes in the result. False (nothing written) when some lane lies
 /// outside the window or on another face (offset), and without AVX-512.
 CGT_INLINE bool vwindow_bilinear(const int32_t* base, int w, int h, vi off, vi x0, vi x1, vi y0, vi y1, vi& p00,
