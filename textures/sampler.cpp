@@ -851,10 +851,9 @@ CGT_INLINE void fast_pass(const int32_t* tex, const SlotInfo& L, vf s, vf t, Fas
     const vf a = u - fu, b = v - fv;
     const vi x0 = vwrap<WS>(fu, L.fw, L.iw), y0 = vwrap<WT>(fv, L.fh, L.ih);
     const vi x1 = vwrap_next<WS>(fu, x0, L.w, L.fw), y1 = vwrap_next<WT>(fv, y0, L.h, L.fh);
-    const vi row0 = L.off + y0 * L.w, row1 = L.off + y1 * L.w;
     vi p00, p10, p01, p11;
     if (!vwindow_bilinear(tex, L.w0, L.h0, L.off, x0, x1, y0, y1, p00, p10, p01, p11))
-      vgather_bilinear(tex, row0, row1, x0, x1, p00, p10, p01, p11);
+      vgather_bilinear(tex, L.off + y0 * L.w, L.off + y1 * L.w, x0, x1, p00, p10, p01, p11);
     if constexpr (kHw) {
       const vu a1 = stdx::static_simd_cast<vu>(stdx::static_simd_cast<vi>(a * 256.0f + 0.5f));
       const vu b1 = stdx::static_simd_cast<vu>(stdx::static_simd_cast<vi>(b * 256.0f + 0.5f));
