@@ -463,10 +463,33 @@ int run_profile(const ProfileOptions& opt) {
   if (ec) throw tex::Error("cannot create output folder '" + make.string() + "': " + ec.message());
 
   const int all_threads = opt.threads < 0 ? cgp::default_thread_count() : opt.threads;
+  // One pool for every all-thread frame of the run (null: "all threads" is one thread): the
+  // renderers kept for the timing rounds draw inline for one thread and on this pool for all.
+  const std::unique_ptr<cgp::ThreadPool> pool =
+      all_threads > 1 ? std::make_unique<cgp::ThreadPool>(all_threads) : nullptr;
   std::vector<SceneResult> results;
-  int rows = 0;
   InstructionCounter counter;
   const auto t_start = std::chrono::steady_clock::now();
+
+  // Per method of a scene, what its timing rounds need, kept until the rounds of every scene are
+  // done.
+  struct Timed {
+    std::unique_ptr<tex::TextureCube> cube;  // on the heap: the sampler points at it
+    tex::SamplerCube sampler;
+    std::unique_ptr<Renderer> renderer;  // inline for one thread, on `pool` for all threads
+    int passes = 1, frames_one = 1, frames_all = 1;  // per sample
+    std::vector<double> normalize_ns, normalize_ratio, frame_ns_1, frame_ratio_1, frame_ns_all;
+  };
+  struct SceneTiming {
+    std::vector<SiteVectors> vecs;  // the recorded vectors (x, y, z; the pixel indices dropped)
+    size_t total = 0;               // recorded vectors over every site
+    // The baseline every method's time is also given relative to (measured alternately with it).
+    tex::SamplerCube baseline_sampler;
+    std::unique_ptr<Renderer> baseline;
+    std::vector<Timed> timed;  // results[k].methods[i] is timed[i] of scenes[k]
+  };
+  std::vector<SceneTiming> timing;  // parallel to `results`
+  uint64_t timing_bytes = 0;        // what the earlier scenes' timing state holds (estimated)
 
   for (size_t si = 0; si < scene_names.size() && !g_interrupted; ++si) {
     Scene base = builtin_scene(scene_names[si]);
@@ -485,31 +508,34 @@ int run_profile(const ProfileOptions& opt) {
     Scene ref_scene = base;
     ref_scene.normalize_cube.method = tex::NormalizeMethod::Reference;
     RenderOptions ro;
-    ro.threads = all_threads;
+    ro.threads = 0;  // drawn on `pool`
     ro.dumps = sites;
     ro.stats = true;
+    uint64_t scene_timing_bytes = 0;  // what this scene adds to the timing state
     {
       // What the reference render needs (its dumps included), plus the profile's own per-pixel
       // arrays: the recorded vectors (float) with their double normalization and pixel index, and
-      // each method's render, error map and difference image.
+      // each method's render, error map and difference image; and the timing state, this scene's
+      // and the earlier scenes' (the rounds run once every scene has its errors).
       MemoryEstimate est = estimate_memory(ref_scene, ro, false, false);
       const uint64_t px = static_cast<uint64_t>(ref_scene.width) * static_cast<uint64_t>(ref_scene.height);
       est.items.push_back({"recorded vectors", px * sites.size() * (3 * 4 + 4 + 3 * 8)});
       est.items.push_back({"per-method render and error images", px * (4 + 16 + 4 + 8 + 3)});
       if (opt.timing) {
-        // The timing rounds keep every method's renderers (one thread and all threads) and cube map.
+        // Each method's renderer and cube map, and the recorded vectors, kept for the rounds.
         const uint64_t per_renderer = estimate_memory(base, RenderOptions{}, false, false).total();
         uint64_t cubes = 0;
         for (const MethodSpec& m : methods)
           if (m.cube.method == tex::NormalizeMethod::CubeMap)
             cubes += 8ull * static_cast<uint64_t>(m.cube.size) * static_cast<uint64_t>(m.cube.size) *
                      static_cast<uint64_t>(tex::bytes_per_texel(m.cube.format)) + 4ull * 8 * m.cube.size * m.cube.size;
-        est.items.push_back({"timing renderers", 2 * methods.size() * per_renderer});
-        est.items.push_back({"cube maps", cubes});
+        scene_timing_bytes = (methods.size() + 1) * per_renderer + cubes + px * sites.size() * 3 * 4;
+        est.items.push_back({"timing renderers, cube maps and vectors", scene_timing_bytes});
+        if (timing_bytes) est.items.push_back({"the earlier scenes' timing state", timing_bytes});
       }
       check_memory(est, opt.max_memory);
     }
-    const RenderResult ref = render(ref_scene, ro);
+    const RenderResult ref = Renderer(ref_scene, ro).render(pool.get());
     const int W = ref.framebuffer.width(), H = ref.framebuffer.height();
     std::vector<SiteVectors> vecs(sites.size());
     for (size_t k = 0; k < sites.size(); ++k) {
@@ -526,18 +552,18 @@ int run_profile(const ProfileOptions& opt) {
       }
     }
     sr.covered = vecs[0].x.size();
-    size_t total = 0;  // recorded vectors over every site
-    for (const auto& v : vecs) total += v.x.size();
-    // The baseline every method's time is also given relative to (measured alternately with it).
+    SceneTiming sc;
+    for (const auto& v : vecs) sc.total += v.x.size();
     const CubeSpec baseline_spec = parse_methods("math:float").front().cube;
-    const tex::SamplerCube baseline_sampler = sampler_for(baseline_spec, nullptr);
-    Scene baseline_scene = base;
-    baseline_scene.normalize_cube = baseline_spec;
-    RenderOptions baseline_options;
-    baseline_options.threads = 1;
-    baseline_options.stats = true;
-    std::unique_ptr<Renderer> baseline;
-    if (opt.timing) baseline = std::make_unique<Renderer>(baseline_scene, baseline_options);
+    sc.baseline_sampler = sampler_for(baseline_spec, nullptr);
+    RenderOptions inline_options;  // every timing renderer: inline, or on `pool` when asked
+    inline_options.threads = 0;
+    inline_options.stats = true;
+    if (opt.timing) {
+      Scene baseline_scene = base;
+      baseline_scene.normalize_cube = baseline_spec;
+      sc.baseline = std::make_unique<Renderer>(baseline_scene, inline_options);
+    }
     // The double-precision normalization of each recorded vector.
     std::vector<std::vector<std::array<double, 3>>> exact(sites.size());
     for (size_t k = 0; k < sites.size(); ++k)
@@ -547,16 +573,7 @@ int run_profile(const ProfileOptions& opt) {
         exact[k].push_back({x / l, y / l, z / l});
       }
 
-    // Per method, what its timing rounds need (below), kept until they are done.
-    struct Timed {
-      std::unique_ptr<tex::TextureCube> cube;  // on the heap: the sampler points at it
-      tex::SamplerCube sampler;
-      std::unique_ptr<Renderer> one, all;  // frames on one thread and on all threads (null: all == 1)
-      int passes = 1, frames_one = 1, frames_all = 1;  // per sample
-      std::vector<double> normalize_ns, normalize_ratio, frame_ns_1, frame_ratio_1, frame_ns_all;
-    };
-    std::vector<Timed> timed;
-    timed.reserve(methods.size());
+    sc.timed.reserve(methods.size());
     for (size_t mi = 0; mi < methods.size() && !g_interrupted; ++mi) {
       const MethodSpec& m = methods[mi];
       if (opt.progress) {
@@ -612,13 +629,13 @@ int run_profile(const ProfileOptions& opt) {
         mr.heatmaps.push_back(file);
       }
 
-      // Micro-benchmark of the normalization alone, on the vectors of every site.
+      // Texels fetched per vector, and instructions per vector where the machine counts them.
       {
         cgp::TextureCounters before = cgp::thread_texture_counters();
         for (size_t k = 0; k < sites.size(); ++k) evaluate(sampler, vecs[k], nx, ny, nz);
         const cgp::TextureCounters after = cgp::thread_texture_counters();
         const double texels = static_cast<double>(after.texels[1] - before.texels[1]);
-        mr.texels_per_vector = total ? texels / total : 0;
+        mr.texels_per_vector = sc.total ? texels / sc.total : 0;
         mr.bytes_per_vector = m.cube.method == tex::NormalizeMethod::CubeMap
                                   ? mr.texels_per_vector * tex::bytes_per_texel(m.cube.format)
                                   : 0.0;
@@ -626,19 +643,16 @@ int run_profile(const ProfileOptions& opt) {
           counter.start();
           for (size_t k = 0; k < sites.size(); ++k) evaluate(sampler, vecs[k], nx, ny, nz);
           const long long ins = counter.stop();
-          if (ins >= 0 && total) mr.instructions_per_vector = static_cast<double>(ins) / total;
+          if (ins >= 0 && sc.total) mr.instructions_per_vector = static_cast<double>(ins) / sc.total;
         }
       }
 
-      // Whole frames: the image against the reference, and frame time per fragment. Each renderer
-      // prepares its textures and geometry once; the timed renders are the draws alone.
+      // Whole frames: the image against the reference. The renderer prepares its textures and
+      // geometry once; the timed renders (in the rounds below) are the draws alone.
       Scene s = base;
       s.normalize_cube = m.cube;
-      RenderOptions fo;
-      fo.threads = all_threads;
-      fo.stats = true;
-      Renderer renderer(s, fo);
-      const RenderResult rr = renderer.render();
+      auto renderer = std::make_unique<Renderer>(s, inline_options);
+      const RenderResult rr = renderer->render(pool.get());
       mr.fragments = rr.stats.fragments_shaded;
       {
         const uint8_t* a = rr.framebuffer.rgba8();
@@ -673,54 +687,65 @@ int run_profile(const ProfileOptions& opt) {
           tex::write_png8((dir / "img" / mr.diff_image).string(), p.w, p.h, 3, img.data(), true);
         }
       }
-      if (opt.timing) {
-        RenderOptions one;
-        one.threads = 1;
-        one.stats = true;
-        tm.one = std::make_unique<Renderer>(s, one);
-        if (all_threads != 1) tm.all = std::make_unique<Renderer>(std::move(renderer));
-      }
-      timed.push_back(std::move(tm));
+      if (opt.timing) tm.renderer = std::move(renderer);
+      sc.timed.push_back(std::move(tm));
       sr.methods.push_back(std::move(mr));
     }
+    if (g_interrupted && opt.timing) break;  // this scene's rows would have no timing: not finished
+    if (sr.methods.empty()) continue;
+    if (opt.timing) {
+      for (auto& v : vecs) std::vector<int>().swap(v.pixel);  // the rounds need the vectors alone
+      sc.vecs = std::move(vecs);
+      timing_bytes += scene_timing_bytes;
+    }
+    results.push_back(std::move(sr));
+    timing.push_back(std::move(sc));
+  }
 
-    // Timing, in rounds: each round takes one sample of every figure of every method (in an order
-    // rotated by one method per round), so that each method's samples are spread over the whole
-    // timing phase of the scene rather than taken together; a change of the machine's speed
-    // during the phase then reaches every method alike. A row is finished once it has a sample.
-    if (opt.timing && !g_interrupted && !timed.empty()) {
-      std::vector<float> nx, ny, nz;
-      // One pass: every site's vectors once, in thread CPU time. A micro-benchmark sample is
-      // `passes` of them, enough for about 10 ms, so that the clock's resolution and one
-      // interruption do not matter; math:float passes alternate with them for the ratio.
-      auto pass = [&](const tex::SamplerCube& smp) {
-        const double t0 = thread_cpu_ns();
-        for (size_t k = 0; k < sites.size(); ++k) evaluate(smp, vecs[k], nx, ny, nz);
-        return thread_cpu_ns() - t0;
-      };
-      // Warm-up (caches, the first frame's page faults), each method's number of passes and frames.
-      for (Timed& t : timed) {
-        const double once = std::max(1.0, pass(t.sampler));
+  // Timing, in rounds over the whole run: each round takes one sample of every figure of every
+  // method of every scene (scenes and methods in an order rotated by one per round), so that a
+  // method's samples are spread over the whole timing phase rather than taken together, and a
+  // change of the machine's speed during the run meets every scene and method alike (with
+  // rounds per scene, a slow phase of the host during one scene moved all of its rows). A row is
+  // finished once it has a sample.
+  if (opt.timing && !g_interrupted && !timing.empty()) {
+    std::vector<float> nx, ny, nz;
+    // One pass: every site's vectors once, in thread CPU time. A micro-benchmark sample is
+    // `passes` of them, enough for about 10 ms, so that the clock's resolution and one
+    // interruption do not matter; math:float passes alternate with them for the ratio.
+    auto pass = [&](const SceneTiming& sc, const tex::SamplerCube& smp) {
+      const double t0 = thread_cpu_ns();
+      for (const SiteVectors& v : sc.vecs) evaluate(smp, v, nx, ny, nz);
+      return thread_cpu_ns() - t0;
+    };
+    // Warm-up (caches, the first frame's page faults), each method's number of passes and frames.
+    for (SceneTiming& sc : timing) {
+      for (Timed& t : sc.timed) {
+        const double once = std::max(1.0, pass(sc, t.sampler));
         t.passes = static_cast<int>(std::clamp(std::ceil(kMicroTargetNs / once), 1.0, 1000.0));
-        t.frames_one = frames_per_sample(t.one->render().stats.ms_caller_cpu);
-        if (t.all) t.frames_all = frames_per_sample(frame_ms(t.all->render().stats));
+        t.frames_one = frames_per_sample(t.renderer->render(nullptr).stats.ms_caller_cpu);
+        if (pool) t.frames_all = frames_per_sample(frame_ms(t.renderer->render(pool.get()).stats));
       }
-      (void)pass(baseline_sampler);
-      (void)baseline->render();
-      const double per_vector = static_cast<double>(std::max<size_t>(1, total));
-      for (int r = 0; r < opt.repeats && !g_interrupted; ++r) {
+      (void)pass(sc, sc.baseline_sampler);
+      (void)sc.baseline->render(nullptr);
+    }
+    for (int r = 0; r < opt.repeats && !g_interrupted; ++r) {
+      for (size_t i = 0; i < timing.size() && !g_interrupted; ++i) {
+        const size_t si = (i + static_cast<size_t>(r)) % timing.size();
+        SceneTiming& sc = timing[si];
         if (opt.progress) {
           const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-          std::fprintf(stderr, "\rprofile: %s timing round %d/%d%-36s %6.1f s", sr.scene.c_str(), r + 1, opt.repeats,
-                       "", el);
+          std::fprintf(stderr, "\rprofile: timing round %d/%d, %-30s %6.1f s", r + 1, opt.repeats,
+                       results[si].scene.c_str(), el);
           std::fflush(stderr);
         }
-        for (size_t k = 0; k < timed.size() && !g_interrupted; ++k) {
-          Timed& t = timed[(k + static_cast<size_t>(r)) % timed.size()];
+        const double per_vector = static_cast<double>(std::max<size_t>(1, sc.total));
+        for (size_t k = 0; k < sc.timed.size() && !g_interrupted; ++k) {
+          Timed& t = sc.timed[(k + static_cast<size_t>(r)) % sc.timed.size()];
           // The method and math:float alternate pass by pass, so that a change of the machine's
           // speed within the sample meets both alike.
           double a = 0, b = 0;
-          for (int p = 0; p < t.passes; ++p) a += pass(t.sampler), b += pass(baseline_sampler);
+          for (int p = 0; p < t.passes; ++p) a += pass(sc, t.sampler), b += pass(sc, sc.baseline_sampler);
           t.normalize_ns.push_back(a / (static_cast<double>(t.passes) * per_vector));
           t.normalize_ratio.push_back(a / std::max(1.0, b));
           // One thread (inline): the draw's CPU time (see thread_cpu_ns), alternating with a
@@ -729,17 +754,17 @@ int run_profile(const ProfileOptions& opt) {
           double one_ms = 0, base_ms = 0, all_ms = 0;
           uint64_t frags = 0;
           for (int f = 0; f < t.frames_one; ++f) {
-            const cgp::FrameStats one = t.one->render().stats;
+            const cgp::FrameStats one = t.renderer->render(nullptr).stats;
             one_ms += one.ms_caller_cpu;
             frags += one.fragments_shaded;
-            base_ms += baseline->render().stats.ms_caller_cpu;
+            base_ms += sc.baseline->render(nullptr).stats.ms_caller_cpu;
           }
           t.frame_ns_1.push_back(one_ms * 1e6 / static_cast<double>(std::max<uint64_t>(1, frags)));
           t.frame_ratio_1.push_back(one_ms / std::max(1e-9, base_ms));
-          if (t.all) {
+          if (pool) {
             frags = 0;
             for (int f = 0; f < t.frames_all; ++f) {
-              const cgp::FrameStats all = t.all->render().stats;
+              const cgp::FrameStats all = t.renderer->render(pool.get()).stats;
               all_ms += frame_ms(all);
               frags += all.fragments_shaded;
             }
@@ -747,30 +772,38 @@ int run_profile(const ProfileOptions& opt) {
           }
         }
       }
-      for (size_t k = 0; k < timed.size(); ++k) {
+    }
+  }
+  // The timing figures of every row; interrupted before a method's first sample, its row is not
+  // finished (nor a scene with no finished row).
+  int rows = 0;
+  if (opt.timing) {
+    std::vector<SceneResult> finished_scenes;
+    for (size_t si = 0; si < results.size(); ++si) {
+      SceneResult& sr = results[si];
+      const SceneTiming& sc = timing[si];
+      std::vector<MethodResult> finished;
+      for (size_t k = 0; k < sc.timed.size(); ++k) {
+        const Timed& t = sc.timed[k];
+        if (t.frame_ns_1.empty()) continue;
         MethodResult& mr = sr.methods[k];
-        const Timed& t = timed[k];
         mr.normalize_ns = timing_of(t.normalize_ns);
         mr.normalize_ratio = timing_of(t.normalize_ratio);
         mr.frame_ns_1 = timing_of(t.frame_ns_1);
         mr.frame_ratio_1 = timing_of(t.frame_ratio_1);
-        mr.frame_ns_all = t.all ? timing_of(t.frame_ns_all) : mr.frame_ns_1;
+        mr.frame_ns_all = pool ? timing_of(t.frame_ns_all) : mr.frame_ns_1;
         mr.frames_per_sample_1 = t.frames_one;
-        mr.frames_per_sample_all = t.all ? t.frames_all : t.frames_one;
+        mr.frames_per_sample_all = pool ? t.frames_all : t.frames_one;
         mr.passes_per_sample = t.passes;
+        finished.push_back(std::move(mr));
       }
-      // Interrupted before a method's first sample: its row is not finished.
-      std::vector<MethodResult> finished;
-      for (size_t k = 0; k < timed.size(); ++k)
-        if (!timed[k].frame_ns_1.empty()) finished.push_back(std::move(sr.methods[k]));
       sr.methods = std::move(finished);
-    } else if (opt.timing) {
-      sr.methods.clear();  // interrupted before the timing: no row of this scene is finished
+      if (!sr.methods.empty()) finished_scenes.push_back(std::move(sr));
     }
-    rows += static_cast<int>(sr.methods.size());
-    if (sr.methods.empty()) continue;
-    results.push_back(std::move(sr));
+    results = std::move(finished_scenes);
   }
+  timing.clear();
+  for (const SceneResult& sr : results) rows += static_cast<int>(sr.methods.size());
   if (opt.progress) std::fprintf(stderr, "\n");
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
 
@@ -787,8 +820,9 @@ int run_profile(const ProfileOptions& opt) {
   j["frame_time"] =
       "per fragment shaded: one thread, the CPU time of the draw (inline on the calling thread); all threads, "
       "the vertex + setup/bin + raster/shade wall-clock stage times. Ratios: the method's one-thread frame "
-      "(and normalization) time over math:float's, measured alternately in the same run. Each scene's timing runs "
-      "in rounds of one sample of every method (order rotated each round), after its error figures";
+      "(and normalization) time over math:float's, measured alternately in the same run. Once every scene has its "
+      "error figures, the timing runs in rounds of one sample of every method of every scene (scenes and methods in "
+      "an order rotated each round)";
   std::ostringstream csv;
   csv << "scene,method,site,angle_max_deg,angle_mean_deg,angle_rms_deg,angle_p99_deg,angle_p99_9_deg,"
          "length_err_max,length_err_mean,nonfinite,image_max_levels,image_mean_levels,image_share_differ,psnr_db,"

@@ -8,7 +8,8 @@
 // normalization of the same vectors: angular error (max, mean, RMS, p99, p99.9) and length error.
 // The scene is rendered with each method and compared with the reference render (8-bit levels,
 // PSNR). Run time is the frame time per fragment (median and spread over repeats, one thread and
-// all threads) and a micro-benchmark of the normalization alone on the recorded vectors.
+// all threads) and a micro-benchmark of the normalization alone on the recorded vectors, taken once
+// every scene has its errors, in rounds of one sample of every method of every scene.
 #pragma once
 
 #include <cstdint>

@@ -248,7 +248,9 @@ cgp::Explanation Renderer::explain() const {
   return explanation(p.scene, *p.pair, p.state, fb, p.options.lanes);
 }
 
-RenderResult Renderer::render() {
+RenderResult Renderer::render() { return render(impl_->pool.get()); }
+
+RenderResult Renderer::render(cgp::ThreadPool* pool) {
   Prepared& p = *impl_;
   const Scene& s = p.scene;
   RenderResult r;
@@ -262,7 +264,7 @@ RenderResult Renderer::render() {
   r.dumps.requested = p.options.dumps;
 
   cgp::DrawOptions o;
-  o.pool = p.pool.get();
+  o.pool = pool;
   o.lanes = p.options.lanes;
   o.stats = p.options.stats ? &r.stats : nullptr;
   o.dumps = p.options.dumps.empty() ? nullptr : &r.dumps;

@@ -154,6 +154,10 @@ class Renderer {
   Renderer(Renderer&&) noexcept;
   Renderer& operator=(Renderer&&) noexcept;
   RenderResult render();
+  /// The same frame drawn on `pool` instead of the renderer's own threads (null: inline on the
+  /// calling thread); the image does not depend on it. For callers that keep many renderers and
+  /// one pool (`cgpipe profile`).
+  RenderResult render(cgp::ThreadPool* pool);
   cgp::Explanation explain() const;
   const Scene& scene() const;  ///< with the animation applied
 

@@ -247,6 +247,24 @@ TEST(Determinism, ThreadsAndLaneModesGiveTheSameBits) {
   }
 }
 
+// One renderer drawn inline, on its own pool and on a caller's pool (what `cgpipe profile` does
+// with the renderers it keeps): the same bits.
+TEST(Determinism, ARendererOnAnyPoolGivesTheSameBits) {
+  Scene s = builtin_scene("specular-wall");
+  s.width = s.height = 160;
+  RenderOptions o;
+  o.threads = 2;
+  o.stats = true;
+  Renderer r(s, o);
+  const uint64_t own = r.render().framebuffer.hash();
+  EXPECT_EQ(r.render(nullptr).framebuffer.hash(), own);
+  cgp::ThreadPool pool(3);
+  const RenderResult on_pool = r.render(&pool);
+  EXPECT_EQ(on_pool.framebuffer.hash(), own);
+  EXPECT_GT(on_pool.stats.fragments_shaded, 0u);
+  EXPECT_EQ(Renderer(s, inline_opts()).render(&pool).framebuffer.hash(), own);
+}
+
 TEST(Dumps, NamedValuesAndDepth) {
   RenderOptions o = inline_opts();
   o.dumps = {"light", "lightDir", "depth"};
