@@ -486,7 +486,7 @@ int run_profile(const ProfileOptions& opt) {
     // The baseline every method's time is also given relative to (measured alternately with it).
     tex::SamplerCube baseline_sampler;
     std::unique_ptr<Renderer> baseline;
-    std::vector<Timed> timed;  // results[k].methods[i] is timed[i] of scenes[k]
+    std::vector<Timed> timed;  // timing[k].timed[i] is the timing of results[k].methods[i]
   };
   std::vector<SceneTiming> timing;  // parallel to `results`
   uint64_t timing_bytes = 0;        // what the earlier scenes' timing state holds (estimated)
@@ -508,7 +508,7 @@ int run_profile(const ProfileOptions& opt) {
     Scene ref_scene = base;
     ref_scene.normalize_cube.method = tex::NormalizeMethod::Reference;
     RenderOptions ro;
-    ro.threads = 0;  // drawn on `pool`
+    ro.threads = 0;  // drawn on `pool` (inline without one)
     ro.dumps = sites;
     ro.stats = true;
     uint64_t scene_timing_bytes = 0;  // what this scene adds to the timing state
@@ -700,6 +700,8 @@ int run_profile(const ProfileOptions& opt) {
       for (auto& v : vecs) std::vector<int>().swap(v.pixel);  // the rounds need the vectors alone
       sc.vecs = std::move(vecs);
       timing_bytes += scene_timing_bytes;
+    } else {
+      sc = SceneTiming{};  // no rounds: nothing to keep (the cube maps go)
     }
     results.push_back(std::move(sr));
     timing.push_back(std::move(sc));
