@@ -92,6 +92,15 @@ MemoryEstimate estimate_memory(const Scene& s, const RenderOptions& opts, bool w
   }
   if (writes_image) add(opts.float_color ? "EXR encoding" : "PNG encoding", n * (opts.float_color ? 32 : 8));
   if (dump_file) add("dump file encoding", 2 * (dumps + n * 16));  // interleaved + encoded, colour layer included
+  for (auto& item : renderer_memory(s).items) e.items.push_back(std::move(item));
+  return e;
+}
+
+MemoryEstimate renderer_memory(const Scene& s) {
+  MemoryEstimate e;
+  auto add = [&](std::string what, uint64_t bytes) {
+    if (bytes > 0) e.items.push_back({std::move(what), bytes});
+  };
   add("normalMap texture", texture_bytes(s.normal_map));
   if (s.decal) add("decal texture", texture_bytes(*s.decal));
   const CubeSpec& c = s.normalize_cube;

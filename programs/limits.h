@@ -31,6 +31,9 @@ struct MemoryEstimate {
 /// (an OBJ file from its size) and the pipeline's per-vertex outputs. Throws tex::Error for an
 /// unreadable image header.
 MemoryEstimate estimate_memory(const Scene& s, const RenderOptions& opts, bool writes_image, bool dump_file);
+/// The part of it a Renderer holds between frames: its textures (as built), the normalization cube
+/// and the mesh; a frame's buffers exist only while it is drawn.
+MemoryEstimate renderer_memory(const Scene& s);
 
 /// min(8 GiB, 3/4 of the physical memory).
 uint64_t default_memory_limit();

@@ -522,11 +522,8 @@ int run_profile(const ProfileOptions& opt) {
       est.items.push_back({"recorded vectors", px * sites.size() * (3 * 4 + 4 + 3 * 8)});
       est.items.push_back({"per-method render and error images", px * (4 + 16 + 4 + 8 + 3)});
       if (opt.timing) {
-        // Each method's renderer and cube map, and the recorded vectors, kept for the rounds. A
-        // kept renderer holds its textures and mesh; a frame's colour and depth buffers exist only
-        // while it is drawn (and the reference render above needs more).
-        const uint64_t frame_buffers = px * 4 + (base.depth_test ? px * 4 : 0);
-        const uint64_t per_renderer = estimate_memory(base, RenderOptions{}, false, false).total() - frame_buffers;
+        // Each method's renderer and cube map, and the recorded vectors, kept for the rounds.
+        const uint64_t per_renderer = renderer_memory(base).total();
         uint64_t cubes = 0;
         for (const MethodSpec& m : methods)
           if (m.cube.method == tex::NormalizeMethod::CubeMap)
