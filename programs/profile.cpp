@@ -342,6 +342,7 @@ struct MethodResult {
   std::vector<std::string> heatmaps;     ///< per site: image file name under img/
   std::string diff_image;
   double image_max = 0, image_mean = 0, image_share = 0, psnr = INFINITY;
+  bool timed = false;  ///< has timing samples (false: errors only, or interrupted before its first)
   Timing frame_ns_1, frame_ns_all, normalize_ns;
   /// The method's time over math:float's, measured alternately in the same run (one thread): the
   /// figure to compare between runs on a shared machine, where absolute times drift with the load.
@@ -407,6 +408,8 @@ double frame_ms(const cgp::FrameStats& s) { return s.ms_vertex + s.ms_setup_bin 
 }  // namespace
 
 void profile_interrupt() { g_interrupted.store(true); }
+bool profile_interrupted() { return g_interrupted.load(); }
+void profile_clear_interrupt() { g_interrupted.store(false); }
 
 int frames_per_sample(double frame_ms) {
   if (!(frame_ms > 1e-6)) return 50;  // below the clock's resolution, or not a time
@@ -447,7 +450,7 @@ std::vector<std::string> profile_sites(const Scene& scene) {
   return sites;
 }
 
-int run_profile(const ProfileOptions& opt) {
+int run_profile(const ProfileOptions& opt, int* timed_rows_out) {
   if (opt.size < 1 || opt.size > cgp::kMaxFramebufferSize)
     throw SceneError("--size must be 1.." + std::to_string(cgp::kMaxFramebufferSize) + ", got " +
                      std::to_string(opt.size));
@@ -690,8 +693,9 @@ int run_profile(const ProfileOptions& opt) {
       if (opt.timing) tm.renderer = std::move(renderer);
       sc.timed.push_back(std::move(tm));
       sr.methods.push_back(std::move(mr));
+      if (opt.after_method_errors) opt.after_method_errors(sr.scene, mi);
     }
-    if (g_interrupted && opt.timing) break;  // this scene's rows would have no timing: not finished
+    // Interrupted, the methods done so far keep their error figures (as rows without timing).
     if (sr.methods.empty()) continue;
     if (opt.timing) {
       for (auto& v : vecs) std::vector<int>().swap(v.pixel);  // the rounds need the vectors alone
@@ -709,7 +713,7 @@ int run_profile(const ProfileOptions& opt) {
   // method's samples are spread over the whole timing phase rather than taken together, and a
   // change of the machine's speed during the run meets every scene and method alike (with
   // rounds per scene, a slow phase of the host during one scene moved all of its rows). A row is
-  // finished once it has a sample.
+  // timed once it has a sample.
   if (opt.timing && !g_interrupted && !timing.empty()) {
     std::vector<float> nx, ny, nz;
     // One pass: every site's vectors once, in thread CPU time. A micro-benchmark sample is
@@ -774,21 +778,22 @@ int run_profile(const ProfileOptions& opt) {
           }
         }
       }
+      if (opt.after_round && !g_interrupted) opt.after_round(r);
     }
   }
-  // The timing figures of every row; interrupted before a method's first sample, its row is not
-  // finished (nor a scene with no finished row).
-  int rows = 0;
+  // The timing figures of every row that has a sample. Interrupted before a method's first sample,
+  // its row keeps its error figures and has no timing (timed = false).
+  int rows = 0, timed_rows = 0;
   if (opt.timing) {
-    std::vector<SceneResult> finished_scenes;
     for (size_t si = 0; si < results.size(); ++si) {
       SceneResult& sr = results[si];
       const SceneTiming& sc = timing[si];
-      std::vector<MethodResult> finished;
       for (size_t k = 0; k < sc.timed.size(); ++k) {
         const Timed& t = sc.timed[k];
         if (t.frame_ns_1.empty()) continue;
         MethodResult& mr = sr.methods[k];
+        mr.timed = true;
+        ++timed_rows;
         mr.normalize_ns = timing_of(t.normalize_ns);
         mr.normalize_ratio = timing_of(t.normalize_ratio);
         mr.frame_ns_1 = timing_of(t.frame_ns_1);
@@ -797,12 +802,8 @@ int run_profile(const ProfileOptions& opt) {
         mr.frames_per_sample_1 = t.frames_one;
         mr.frames_per_sample_all = pool ? t.frames_all : t.frames_one;
         mr.passes_per_sample = t.passes;
-        finished.push_back(std::move(mr));
       }
-      sr.methods = std::move(finished);
-      if (!sr.methods.empty()) finished_scenes.push_back(std::move(sr));
     }
-    results = std::move(finished_scenes);
   }
   timing.clear();
   for (const SceneResult& sr : results) rows += static_cast<int>(sr.methods.size());
@@ -817,6 +818,8 @@ int run_profile(const ProfileOptions& opt) {
   j["threads_all"] = all_threads;
   j["elapsed_s"] = elapsed;
   j["interrupted"] = g_interrupted.load();
+  j["rows"] = rows;
+  j["timed_rows"] = timed_rows;
   j["instructions"] = counter.fd >= 0 ? "perf_event_open: instructions retired, user space"
                                       : "unavailable (" + counter.why_not + ")";
   j["frame_time"] =
@@ -836,8 +839,13 @@ int run_profile(const ProfileOptions& opt) {
     js["sites"] = sr.sites;
     js["covered_pixels"] = sr.covered;
     for (const auto& mr : sr.methods) {
+      // A row without timing (interrupted before its first sample, or errors only): its timing
+      // fields are empty in the CSV and null in the JSON.
+      const auto timed = [&](const Timing& t) { return mr.timed ? fmt(t.median, 6) : std::string(); };
+      const auto timed_json = [&](const Timing& t) { return mr.timed ? to_json(t) : json(nullptr); };
       json jm;
       jm["method"] = mr.method.label;
+      jm["timed"] = mr.timed;
       for (size_t k = 0; k < sr.sites.size(); ++k) {
         jm["sites"][sr.sites[k]] = {{"angular_error_deg", to_json(mr.angular[k])},
                                     {"length_error", to_json(mr.length[k])},
@@ -847,21 +855,24 @@ int run_profile(const ProfileOptions& opt) {
             << ',' << fmt(mr.angular[k].p999, 9) << ',' << fmt(mr.length[k].max, 9) << ','
             << fmt(mr.length[k].mean, 9) << ',' << mr.angular[k].nonfinite << ',' << mr.image_max << ','
             << fmt(mr.image_mean, 9) << ',' << fmt(mr.image_share, 9) << ',' << fmt(mr.psnr, 9) << ','
-            << fmt(mr.frame_ns_1.median, 6) << ',' << fmt(mr.frame_ns_all.median, 6) << ','
-            << fmt(mr.normalize_ns.median, 6) << ',' << fmt(mr.texels_per_vector, 6) << ','
-            << fmt(mr.bytes_per_vector, 6) << ',' << fmt(mr.instructions_per_vector, 6) << ','
-            << fmt(mr.frame_ratio_1.median, 6) << ',' << fmt(mr.normalize_ratio.median, 6) << '\n';
+            << timed(mr.frame_ns_1) << ',' << timed(mr.frame_ns_all) << ',' << timed(mr.normalize_ns) << ','
+            << fmt(mr.texels_per_vector, 6) << ',' << fmt(mr.bytes_per_vector, 6) << ','
+            << (mr.instructions_per_vector >= 0 ? fmt(mr.instructions_per_vector, 6) : std::string()) << ','
+            << timed(mr.frame_ratio_1) << ','
+            << timed(mr.normalize_ratio) << '\n';
       }
       jm["image"] = {{"max_levels", mr.image_max}, {"mean_levels", mr.image_mean},
                      {"share_differ", mr.image_share}, {"psnr_db", std::isfinite(mr.psnr) ? json(mr.psnr) : json("inf")},
                      {"diff_image", mr.diff_image.empty() ? json() : json("img/" + mr.diff_image)}};
-      jm["frame_ns_per_fragment"] = {{"threads_1", to_json(mr.frame_ns_1)}, {"threads_all", to_json(mr.frame_ns_all)}};
-      jm["normalize_ns_per_vector"] = to_json(mr.normalize_ns);
-      jm["per_sample"] = {{"frames_threads_1", mr.frames_per_sample_1},
-                          {"frames_threads_all", mr.frames_per_sample_all},
-                          {"normalize_passes", mr.passes_per_sample}};
-      jm["ratio_to_math_float"] = {{"frame_threads_1", to_json(mr.frame_ratio_1)},
-                                   {"normalize", to_json(mr.normalize_ratio)}};
+      jm["frame_ns_per_fragment"] = {{"threads_1", timed_json(mr.frame_ns_1)},
+                                     {"threads_all", timed_json(mr.frame_ns_all)}};
+      jm["normalize_ns_per_vector"] = timed_json(mr.normalize_ns);
+      jm["per_sample"] = mr.timed ? json{{"frames_threads_1", mr.frames_per_sample_1},
+                                         {"frames_threads_all", mr.frames_per_sample_all},
+                                         {"normalize_passes", mr.passes_per_sample}}
+                                  : json(nullptr);
+      jm["ratio_to_math_float"] = {{"frame_threads_1", timed_json(mr.frame_ratio_1)},
+                                   {"normalize", timed_json(mr.normalize_ratio)}};
       jm["texels_per_vector"] = mr.texels_per_vector;
       jm["bytes_per_vector"] = mr.bytes_per_vector;
       jm["texture_footprint_bytes"] = mr.footprint_bytes;
@@ -885,7 +896,12 @@ int run_profile(const ProfileOptions& opt) {
     << html_escape(machine_description()) << ". Framebuffer " << opt.size << "&times;" << opt.size << ", "
     << opt.repeats << " repeats, all threads = " << all_threads << ". Instructions: "
     << html_escape(j["instructions"].get<std::string>()) << ". Took " << fmt(elapsed, 3) << " s"
-    << (g_interrupted ? " (interrupted: partial results)" : "") << ".</p>\n"
+    << (g_interrupted ? " (interrupted: partial results)" : "") << ".";
+  if (timed_rows < rows)
+    h << " " << rows - timed_rows << " of " << rows << " rows have no timing ("
+      << (opt.timing ? "interrupted before their first sample" : "errors only") << "): their error figures are "
+      << "complete, their time cells say &ldquo;not timed&rdquo; and they are left off the plots.";
+  h << "</p>\n"
     << "<p>Angular error: degrees between expand(texCUBE(v)) as the program sees it and the double-precision "
        "normalize(v), over every covered pixel's interpolated vector. Frame time: ns per fragment shaded "
        "(median [min&ndash;max]). Image: 8-bit levels against the render with the reference normalization.</p>\n";
@@ -894,64 +910,76 @@ int run_profile(const ProfileOptions& opt) {
     h << "<h2>" << html_escape(sr.scene) << "</h2>\n<p>" << sr.covered << " covered pixels; sites: ";
     for (const auto& s : sr.sites) h << "<code>" << html_escape(s) << "</code> ";
     h << "</p>\n";
-    // Pareto front on (frame time all threads, mean angular error of the first site).
+    // Pareto front on (frame time all threads, largest mean angular error over the sites), among
+    // the timed rows (a row without timing has no place on the time axis).
     const size_t n = sr.methods.size();
     std::vector<double> tx(n), ey(n);
     for (size_t i = 0; i < n; ++i) {
-      tx[i] = opt.timing ? sr.methods[i].frame_ns_all.median : sr.methods[i].normalize_ns.median;
+      tx[i] = sr.methods[i].frame_ns_all.median;
       double e = 0;
       for (const auto& a : sr.methods[i].angular) e = std::max(e, a.mean);
       ey[i] = e;
     }
+    const auto on_plot = [&](size_t i) { return sr.methods[i].timed; };
     // "math:none" leaves the length wrong: its direction is exact, but it is no normalization, so it
     // is drawn as the floor and kept off the front.
     std::vector<bool> pareto(n, true);
     for (size_t i = 0; i < n; ++i)
-      if (sr.methods[i].method.label == "math:none") pareto[i] = false;
+      if (sr.methods[i].method.label == "math:none" || !on_plot(i)) pareto[i] = false;
     for (size_t i = 0; i < n; ++i)
       for (size_t k = 0; k < n; ++k)
-        if (k != i && sr.methods[k].method.label != "math:none" && tx[k] <= tx[i] && ey[k] <= ey[i] &&
+        if (k != i && on_plot(k) && sr.methods[k].method.label != "math:none" && tx[k] <= tx[i] && ey[k] <= ey[i] &&
             (tx[k] < tx[i] || ey[k] < ey[i]))
           pareto[i] = false;
-    // SVG scatter: x = time (linear), y = log10 error.
-    const double W = 640, H = 360, L = 60, R = 20, T = 20, B = 40;
-    double xmin = INFINITY, xmax = -INFINITY, ymin = INFINITY, ymax = -INFINITY;
-    for (size_t i = 0; i < n; ++i) {
-      xmin = std::min(xmin, tx[i]), xmax = std::max(xmax, tx[i]);
-      const double ly = std::log10(std::max(ey[i], 1e-9));
-      ymin = std::min(ymin, ly), ymax = std::max(ymax, ly);
+    const bool plot = std::any_of(sr.methods.begin(), sr.methods.end(), [](const MethodResult& m) { return m.timed; });
+    if (!plot) h << "<p>No row of this scene was timed, so there is no plot of error against time.</p>\n";
+    const int this_plot = plot_id;
+    if (plot) {
+      // SVG scatter: x = time (linear), y = log10 error.
+      const double W = 640, H = 360, L = 60, R = 20, T = 20, B = 40;
+      double xmin = INFINITY, xmax = -INFINITY, ymin = INFINITY, ymax = -INFINITY;
+      for (size_t i = 0; i < n; ++i) {
+        if (!on_plot(i)) continue;
+        xmin = std::min(xmin, tx[i]), xmax = std::max(xmax, tx[i]);
+        const double ly = std::log10(std::max(ey[i], 1e-9));
+        ymin = std::min(ymin, ly), ymax = std::max(ymax, ly);
+      }
+      if (!(xmax > xmin)) xmax = xmin + 1;
+      ymin = std::floor(ymin), ymax = std::ceil(ymax);
+      if (!(ymax > ymin)) ymax = ymin + 1;
+      auto px = [&](double x) { return L + (x - xmin) / (xmax - xmin) * (W - L - R); };
+      auto py = [&](double e) { return T + (ymax - std::log10(std::max(e, 1e-9))) / (ymax - ymin) * (H - T - B); };
+      h << "<svg id=\"plot" << plot_id++ << "\" class=\"plot\" xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W
+        << "\" height=\"" << H << "\" viewBox=\"0 0 " << W << ' ' << H << "\">\n<rect x=\"" << L << "\" y=\"" << T
+        << "\" width=\"" << W - L - R << "\" height=\"" << H - T - B << "\" fill=\"#fafafa\" stroke=\"#999\"/>\n";
+      for (double e = ymin; e <= ymax; e += 1)
+        h << "<text x=\"" << L - 6 << "\" y=\"" << py(std::pow(10, e)) + 4
+          << "\" font-size=\"11\" text-anchor=\"end\">1e" << static_cast<int>(e) << "&#176;</text>\n";
+      h << "<text x=\"" << (W + L) / 2 << "\" y=\"" << H - 8 << "\" font-size=\"12\" text-anchor=\"middle\">"
+        << "frame time, ns per fragment (all threads): " << fmt(xmin) << " &#8211; " << fmt(xmax) << "</text>\n";
+      h << "<text x=\"14\" y=\"" << (H - B + T) / 2 << "\" font-size=\"12\" transform=\"rotate(-90 14 "
+        << (H - B + T) / 2 << ")\" text-anchor=\"middle\">mean angular error (log)</text>\n";
+      std::vector<size_t> front;
+      for (size_t i = 0; i < n; ++i)
+        if (pareto[i]) front.push_back(i);
+      std::sort(front.begin(), front.end(), [&](size_t a, size_t b) { return tx[a] < tx[b]; });
+      h << "<polyline class=\"pareto-front\" fill=\"none\" stroke=\"#d62728\" stroke-width=\"1.5\" points=\"";
+      for (size_t i : front) h << px(tx[i]) << ',' << py(ey[i]) << ' ';
+      h << "\"/>\n";
+      for (size_t i = 0; i < n; ++i) {
+        if (!on_plot(i)) continue;
+        const std::string label = html_escape(sr.methods[i].method.label);
+        h << "<circle class=\"point\" cx=\"" << px(tx[i]) << "\" cy=\"" << py(ey[i]) << "\" r=\"4\" fill=\""
+          << (pareto[i] ? "#d62728" : "#1f77b4") << "\"><title>" << label << ": " << fmt(ey[i]) << "&#176;, "
+          << fmt(tx[i]) << " ns</title></circle>\n<text x=\"" << px(tx[i]) + 6 << "\" y=\"" << py(ey[i]) - 4
+          << "\" font-size=\"9\">" << label << "</text>\n";
+      }
+      h << "</svg>\n";
     }
-    if (!(xmax > xmin)) xmax = xmin + 1;
-    ymin = std::floor(ymin), ymax = std::ceil(ymax);
-    if (!(ymax > ymin)) ymax = ymin + 1;
-    auto px = [&](double x) { return L + (x - xmin) / (xmax - xmin) * (W - L - R); };
-    auto py = [&](double e) { return T + (ymax - std::log10(std::max(e, 1e-9))) / (ymax - ymin) * (H - T - B); };
-    h << "<svg id=\"plot" << plot_id++ << "\" class=\"plot\" xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W
-      << "\" height=\"" << H << "\" viewBox=\"0 0 " << W << ' ' << H << "\">\n<rect x=\"" << L << "\" y=\"" << T
-      << "\" width=\"" << W - L - R << "\" height=\"" << H - T - B << "\" fill=\"#fafafa\" stroke=\"#999\"/>\n";
-    for (double e = ymin; e <= ymax; e += 1)
-      h << "<text x=\"" << L - 6 << "\" y=\"" << py(std::pow(10, e)) + 4 << "\" font-size=\"11\" text-anchor=\"end\">1e"
-        << static_cast<int>(e) << "&#176;</text>\n";
-    h << "<text x=\"" << (W + L) / 2 << "\" y=\"" << H - 8 << "\" font-size=\"12\" text-anchor=\"middle\">"
-      << (opt.timing ? "frame time, ns per fragment (all threads)" : "normalize ns per vector") << ": "
-      << fmt(xmin) << " &#8211; " << fmt(xmax) << "</text>\n";
-    h << "<text x=\"14\" y=\"" << (H - B + T) / 2 << "\" font-size=\"12\" transform=\"rotate(-90 14 " << (H - B + T) / 2
-      << ")\" text-anchor=\"middle\">mean angular error (log)</text>\n";
-    std::vector<size_t> front;
-    for (size_t i = 0; i < n; ++i)
-      if (pareto[i]) front.push_back(i);
-    std::sort(front.begin(), front.end(), [&](size_t a, size_t b) { return tx[a] < tx[b]; });
-    h << "<polyline class=\"pareto-front\" fill=\"none\" stroke=\"#d62728\" stroke-width=\"1.5\" points=\"";
-    for (size_t i : front) h << px(tx[i]) << ',' << py(ey[i]) << ' ';
-    h << "\"/>\n";
-    for (size_t i = 0; i < n; ++i)
-      h << "<circle class=\"point\" cx=\"" << px(tx[i]) << "\" cy=\"" << py(ey[i]) << "\" r=\"4\" fill=\""
-        << (pareto[i] ? "#d62728" : "#1f77b4") << "\"><title>" << html_escape(sr.methods[i].method.label) << ": "
-        << fmt(ey[i]) << "&#176;, " << fmt(tx[i]) << " ns</title></circle>\n<text x=\"" << px(tx[i]) + 6 << "\" y=\""
-        << py(ey[i]) - 4 << "\" font-size=\"9\">" << html_escape(sr.methods[i].method.label) << "</text>\n";
-    h << "</svg>\n";
-    // Table.
-    h << "<table class=\"results\"><tr><th>method</th>";
+    // Table (data-plot: the id of its plot, when it has one).
+    h << "<table class=\"results\"";
+    if (plot) h << " data-plot=\"plot" << this_plot << "\"";
+    h << "><tr><th>method</th>";
     for (const auto& s : sr.sites)
       h << "<th>" << html_escape(s) << "<br>max&#176;</th><th>mean&#176;</th><th>RMS&#176;</th><th>p99&#176;</th><th>"
            "p99.9&#176;</th><th>|len&minus;1| max</th>";
@@ -966,6 +994,7 @@ int run_profile(const ProfileOptions& opt) {
           << fmt(mr.angular[k].rms) << "</td><td>" << fmt(mr.angular[k].p99) << "</td><td>" << fmt(mr.angular[k].p999)
           << "</td><td>" << fmt(mr.length[k].max) << "</td>";
       auto t = [&](const Timing& tm) {
+        if (!mr.timed) return std::string("not timed");
         return fmt(tm.median, 3) + " [" + fmt(tm.min, 3) + "&ndash;" + fmt(tm.max, 3) + "]";
       };
       h << "<td>" << mr.image_max << "</td><td>" << fmt(mr.image_mean, 3) << "</td><td>"
@@ -996,12 +1025,15 @@ int run_profile(const ProfileOptions& opt) {
   }
   h << stability_html_section(run_stability());  // issue #7: the stability catalogue (programs/stability.h)
   h << "<script>\n// Self-check for headless browsers: the report is complete when every plot has points and\n"
-       "// every table has rows.\n(function(){var plots=document.querySelectorAll('svg.plot');"
-       "var tables=document.querySelectorAll('table.results');var ok=plots.length>0&&plots.length==tables.length;"
+       "// every table has rows, and the plot it names.\n(function(){var plots=document.querySelectorAll('svg.plot');"
+       "var tables=document.querySelectorAll('table.results');var ok=tables.length>0;var named=0;"
        "plots.forEach(function(p){if(!p.querySelector('circle.point'))ok=false;});"
-       "tables.forEach(function(t){if(t.rows.length<2)ok=false;});"
+       "tables.forEach(function(t){if(t.rows.length<2)ok=false;var id=t.getAttribute('data-plot');"
+       "if(id){++named;var p=document.getElementById(id);if(!p||!p.querySelector('circle.point'))ok=false;}});"
+       "if(named!=plots.length)ok=false;"
        "document.body.setAttribute('data-report-ok',ok?'yes':'no');})();\n</script>\n</body></html>\n";
   write_text_atomic(dir / "index.html", h.str());
+  if (timed_rows_out) *timed_rows_out = timed_rows;
   return rows;
 }
 
@@ -1033,11 +1065,14 @@ void add_profile_command(CLI::App& app) {
     o.progress = isatty(2);
     for (const auto& s : o.scenes) builtin_scene(s);  // unknown names: an error listing the valid ones
     auto previous = std::signal(SIGINT, on_profile_sigint);
-    const int rows = run_profile(o);
+    int timed = 0;
+    const int rows = run_profile(o, &timed);
     std::signal(SIGINT, previous);
-    std::printf("profile: %d rows written to %s/index.html (and profile.json, profile.csv)\n", rows,
-                o.out_dir.c_str());
-    if (g_interrupted) throw CLI::RuntimeError("profile: interrupted; the rows finished so far were written", 130);
+    std::printf("profile: %d rows (%d timed) written to %s/index.html (and profile.json, profile.csv)\n", rows,
+                timed, o.out_dir.c_str());
+    if (g_interrupted)
+      throw CLI::RuntimeError("profile: interrupted; the error figures done so far, and the timing of the rows with "
+                              "a sample, were written", 130);
   });
 }
 

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -51,14 +52,23 @@ struct ProfileOptions {
   /// Refuse (SceneError, before a scene allocates) when its estimated memory exceeds this many bytes;
   /// 0: no limit. The CLI's default is default_memory_limit() (programs/limits.h).
   uint64_t max_memory = 0;
+  /// Test hooks: called once a method's error figures are done (its scene, its index in the
+  /// method list), and at the end of each timing round (0, 1, …). A hook may call
+  /// profile_interrupt(), which makes interruption at a given point reproducible.
+  std::function<void(const std::string& scene, size_t method)> after_method_errors;
+  std::function<void(int round)> after_round;
 };
 
 /// Run a profile and write DIR/profile.json, DIR/profile.csv and DIR/index.html.
-/// Returns the number of (scene, method) rows completed; stops early (keeping what is done) when
-/// interrupted via profile_interrupt().
-int run_profile(const ProfileOptions& options);
+/// Returns the number of (scene, method) rows written: every method whose error figures are done,
+/// timed or not ("timed" in the JSON; their number in *timed_rows). Stops early (keeping what is done) when interrupted via
+/// profile_interrupt().
+int run_profile(const ProfileOptions& options, int* timed_rows = nullptr);
 /// Ask a running profile to stop after the current measurement (async-signal-safe).
 void profile_interrupt();
+/// Whether a profile was interrupted, and clearing that (for the next run in the same process).
+bool profile_interrupted();
+void profile_clear_interrupt();
 /// How many frames one timing sample averages, given one frame's time: enough for about 10 ms,
 /// 1 … 50 (50 for a time at or below 1 ns, or NaN).
 int frames_per_sample(double frame_ms);

@@ -6,8 +6,10 @@
 For each (scene, method) row present in both runs and each timing figure (one-thread and
 all-thread frame time per fragment, normalization time per vector, and the two ratios to
 math:float) it prints how many medians agree within the tolerance (relative to the smaller of
-the two), the median and worst difference, and the worst row. It also checks that the error
-figures (per-site angular and length errors, image errors) are identical, as they must be.
+the two), the median and worst difference, and the worst row. Rows without timing in either run
+(an interrupted run's rows without a sample: "timed": false) are left out of the timing figures
+and counted. It also checks that the error figures (per-site angular and length errors, image
+errors) are identical, as they must be, on every common row.
 Exit status: 0, or 2 for a file that is not a profile report.
 """
 import argparse
@@ -43,6 +45,11 @@ def median(row, path):
     return row["median"]
 
 
+def timed(row):
+    """Whether a row has timing figures (reports before 2026-12-17 have no "timed" field: all do)."""
+    return row.get("timed", True) and row.get("normalize_ns_per_vector") is not None
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("a")
@@ -54,19 +61,24 @@ def main():
     keys = [k for k in rows_a if k in rows_b]
     if not keys:
         fail("the two reports have no (scene, method) row in common")
+    both = [k for k in keys if timed(rows_a[k]) and timed(rows_b[k])]
+    untimed = len(keys) - len(both)
     print(f"{args.a} ({ra.get('elapsed_s', 0):.1f} s) against {args.b} ({rb.get('elapsed_s', 0):.1f} s): "
-          f"{len(keys)} rows in common, tolerance {100 * args.tolerance:g} %")
-    print("| figure | rows within | median difference | worst | worst row |")
-    print("|---|---|---|---|---|")
-    for name, path in FIGURES.items():
+          f"{len(keys)} rows in common"
+          + (f", {untimed} of them without timing in one run or both" if untimed else "")
+          + f", tolerance {100 * args.tolerance:g} %")
+    if both:
+        print("| figure | rows within | median difference | worst | worst row |")
+        print("|---|---|---|---|---|")
+    for name, path in FIGURES.items() if both else ():
         diffs = []
-        for k in keys:
+        for k in both:
             x, y = median(rows_a[k], path), median(rows_b[k], path)
             diffs.append((abs(x - y) / max(1e-300, min(x, y)), k))
         diffs.sort()
         within = sum(d <= args.tolerance for d, _ in diffs)
         worst, wk = diffs[-1]
-        print(f"| {name} | {within}/{len(keys)} | {100 * diffs[len(diffs) // 2][0]:.1f} % | "
+        print(f"| {name} | {within}/{len(both)} | {100 * diffs[len(diffs) // 2][0]:.1f} % | "
               f"{100 * worst:.1f} % | {wk[0]} {wk[1]} |")
     same = all(json.dumps(rows_a[k]["sites"], sort_keys=True) == json.dumps(rows_b[k]["sites"], sort_keys=True) and
                json.dumps(rows_a[k]["image"], sort_keys=True) == json.dumps(rows_b[k]["image"], sort_keys=True)

@@ -2,11 +2,13 @@
 // method lands where its precision says, and the HTML report loads in a real headless browser.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -249,18 +251,157 @@ TEST(Profile, MathFloatRatioToItselfIsAboutOne) {
   EXPECT_EQ(seen, 2);
 }
 
-TEST(Profile, HtmlReportLoadsInHeadlessChromium) {
-  const auto& p = small();
+namespace {
+
+/// Loads DIR/index.html in headless Chromium; the DOM after its scripts ran, and the console log.
+struct LoadedPage {
+  std::string dom, log;
+  bool ok = false;
+};
+LoadedPage load_in_chromium(const fs::path& dir) {
   const TempDir chromium_profile("chromium-profile");
-  const fs::path& profile_dir = chromium_profile.path;
-  const fs::path dom = p.dir / "dom.html", log = p.dir / "chromium.log";
+  const fs::path dom = dir / "dom.html", log = dir / "chromium.log";
   const std::string cmd =
       "chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
       "--disable-background-networking --disable-component-update --disable-sync --enable-logging=stderr --v=0 "
-      "--user-data-dir=" + profile_dir.string() + " --dump-dom 'file://" + (p.dir / "index.html").string() +
+      "--user-data-dir=" + chromium_profile.path.string() + " --dump-dom 'file://" + (dir / "index.html").string() +
       "' > " + dom.string() + " 2> " + log.string();
-  ASSERT_EQ(std::system(cmd.c_str()), 0) << "chromium failed:\n" << slurp(log);
-  const std::string d = slurp(dom), l = slurp(log);
+  LoadedPage page;
+  page.ok = std::system(cmd.c_str()) == 0;
+  page.dom = slurp(dom);
+  page.log = slurp(log);
+  return page;
+}
+
+/// Column `name` of every data line of a profile CSV.
+std::vector<std::string> csv_column(const fs::path& csv, const std::string& name) {
+  std::ifstream f(csv);
+  std::string line;
+  auto split = [](const std::string& l) {
+    std::vector<std::string> cells;
+    std::stringstream ss(l);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    if (!l.empty() && l.back() == ',') cells.emplace_back();
+    return cells;
+  };
+  std::getline(f, line);
+  const auto header = split(line);
+  const size_t k = static_cast<size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  std::vector<std::string> out;
+  while (std::getline(f, line)) {
+    const auto cells = split(line);
+    out.push_back(k < cells.size() ? cells[k] : "<missing>");
+  }
+  return out;
+}
+
+/// The small profile's options for the interruption tests (wall and specular wall at 96², as
+/// small(), with three of its methods), interrupted where `arm` sets a hook to.
+json interrupted_profile(const TempDir& folder, int& rows, int& timed,
+                         const std::function<void(cgprog::ProfileOptions&)>& arm) {
+  cgprog::ProfileOptions o;
+  o.scenes = {"wall", "specular-wall"};
+  o.size = 96;
+  o.repeats = 3;
+  o.threads = 2;
+  o.methods = cgprog::parse_methods("cube:32:linear:rgb8:toolkit,math:float,math:half");
+  o.out_dir = folder.path.string();
+  arm(o);
+  rows = cgprog::run_profile(o, &timed);
+  const bool was = cgprog::profile_interrupted();
+  cgprog::profile_clear_interrupt();  // for the tests that run after this one
+  EXPECT_TRUE(was);
+  return json::parse(slurp(folder.path / "profile.json"));
+}
+
+}  // namespace
+
+// Ctrl-C during the error figures (here: once the specular wall's first method has its errors):
+// every method done so far is written with its error figures, identical to an uninterrupted run's,
+// and without timing (null in the JSON, empty in the CSV, "not timed" and no plot in the page,
+// which still passes its own check in a real browser).
+TEST(Profile, InterruptedDuringTheErrorsKeepsThemWithoutTiming) {
+  const TempDir folder("profile-int-errors");
+  int rows = 0, timed = -1;
+  const json r = interrupted_profile(folder, rows, timed, [](cgprog::ProfileOptions& o) {
+    o.after_method_errors = [](const std::string& scene, size_t method) {
+      if (scene == "specular-wall" && method == 0) cgprog::profile_interrupt();
+    };
+  });
+  EXPECT_EQ(rows, 3 + 1);
+  EXPECT_EQ(timed, 0);
+  EXPECT_TRUE(r["interrupted"].get<bool>());
+  EXPECT_EQ(r["rows"], 4);
+  EXPECT_EQ(r["timed_rows"], 0);
+  ASSERT_EQ(r["scenes"].size(), 2u);
+  EXPECT_EQ(r["scenes"][0]["methods"].size(), 3u);
+  ASSERT_EQ(r["scenes"][1]["methods"].size(), 1u);
+  const json& full = small().report;
+  int compared = 0;
+  for (size_t si = 0; si < 2; ++si)
+    for (const auto& m : r["scenes"][si]["methods"]) {
+      SCOPED_TRACE(m["method"].get<std::string>());
+      EXPECT_FALSE(m["timed"].get<bool>());
+      EXPECT_TRUE(m["frame_ns_per_fragment"]["threads_1"].is_null());
+      EXPECT_TRUE(m["frame_ns_per_fragment"]["threads_all"].is_null());
+      EXPECT_TRUE(m["normalize_ns_per_vector"].is_null());
+      EXPECT_TRUE(m["ratio_to_math_float"]["frame_threads_1"].is_null());
+      EXPECT_TRUE(m["per_sample"].is_null());
+      const json& same = method(full["scenes"][si], m["method"].get<std::string>());
+      EXPECT_EQ(m["sites"], same["sites"]);
+      EXPECT_EQ(m["image"]["max_levels"], same["image"]["max_levels"]);
+      EXPECT_EQ(m["image"]["share_differ"], same["image"]["share_differ"]);
+      ++compared;
+    }
+  EXPECT_EQ(compared, 4);
+  // CSV: a line per (scene, method, site), the error columns filled, the timing columns empty.
+  const auto angle = csv_column(folder.path / "profile.csv", "angle_max_deg");
+  const auto frame = csv_column(folder.path / "profile.csv", "frame_ns_per_frag_1t");
+  const auto ratio = csv_column(folder.path / "profile.csv", "normalize_ratio");
+  ASSERT_EQ(angle.size(), 3u * 1 + 1u * 2);
+  for (size_t i = 0; i < angle.size(); ++i) {
+    EXPECT_FALSE(angle[i].empty()) << i;
+    EXPECT_EQ(frame[i], "") << i;
+    EXPECT_EQ(ratio[i], "") << i;
+  }
+  const std::string html = slurp(folder.path / "index.html");
+  EXPECT_NE(html.find("not timed"), std::string::npos);
+  EXPECT_NE(html.find("4 rows have no timing"), std::string::npos);
+  EXPECT_EQ(html.find("<svg"), std::string::npos);
+  const LoadedPage page = load_in_chromium(folder.path);
+  ASSERT_TRUE(page.ok) << page.log;
+  EXPECT_NE(page.dom.find("data-report-ok=\"yes\""), std::string::npos);
+  EXPECT_EQ(page.log.find("Uncaught"), std::string::npos) << page.log;
+}
+
+// Ctrl-C during the timing (here: at the end of the first of three rounds): every row is timed,
+// with the one sample it has.
+TEST(Profile, InterruptedDuringTheRoundsKeepsTheSampledRows) {
+  const TempDir folder("profile-int-rounds");
+  int rows = 0, timed = -1;
+  const json r = interrupted_profile(folder, rows, timed, [](cgprog::ProfileOptions& o) {
+    o.after_round = [](int round) {
+      if (round == 0) cgprog::profile_interrupt();
+    };
+  });
+  EXPECT_EQ(rows, 6);
+  EXPECT_EQ(timed, 6);
+  EXPECT_EQ(r["timed_rows"], 6);
+  for (const auto& s : r["scenes"])
+    for (const auto& m : s["methods"]) {
+      EXPECT_TRUE(m["timed"].get<bool>()) << m["method"];
+      EXPECT_EQ(m["frame_ns_per_fragment"]["threads_1"]["samples"], 1) << m["method"];
+      EXPECT_EQ(m["normalize_ns_per_vector"]["samples"], 1) << m["method"];
+      EXPECT_GT(m["frame_ns_per_fragment"]["threads_1"]["median"].get<double>(), 0.0) << m["method"];
+    }
+  for (const auto& v : csv_column(folder.path / "profile.csv", "frame_ns_per_frag_1t")) EXPECT_FALSE(v.empty());
+}
+
+TEST(Profile, HtmlReportLoadsInHeadlessChromium) {
+  const auto& p = small();
+  const LoadedPage page = load_in_chromium(p.dir);
+  ASSERT_TRUE(page.ok) << "chromium failed:\n" << page.log;
+  const std::string &d = page.dom, &l = page.log;
   // The page's own self-check ran (scripts work) and found every plot and table complete.
   EXPECT_NE(d.find("data-report-ok=\"yes\""), std::string::npos);
   EXPECT_NE(d.find("<svg"), std::string::npos);
