@@ -24,6 +24,8 @@ add_dependencies(cgpipe_cli_tests cgpipe)
 #   test_programs_profile `cgpipe profile`: error figures, report files, HTML checked in headless Chromium
 cgpipe_add_test(test_programs_profile profile_test.cpp)
 target_link_libraries(test_programs_profile PRIVATE cgpipe_programs)
+target_compile_definitions(test_programs_profile PRIVATE
+  CGPIPE_COMPARE_PROFILES="${PROJECT_SOURCE_DIR}/bench/programs/compare_profiles.py")
 
 #   test_programs_limits  the memory estimate of a run (--max-memory), byte sizes
 cgpipe_add_test(test_programs_limits test_limits.cpp)

@@ -12,6 +12,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <sys/wait.h>
+#include <utility>
 
 #include "programs/profile.h"
 
@@ -295,6 +297,14 @@ std::vector<std::string> csv_column(const fs::path& csv, const std::string& name
   return out;
 }
 
+/// bench/programs/compare_profiles.py A B: its exit status and standard output.
+std::pair<int, std::string> compare_profiles(const fs::path& a, const fs::path& b, const fs::path& out) {
+  const std::string cmd = std::string("python3 '") + CGPIPE_COMPARE_PROFILES + "' '" + a.string() + "' '" +
+                          b.string() + "' > '" + out.string() + "' 2>&1";
+  const int rc = std::system(cmd.c_str());
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(out)};
+}
+
 /// The small profile's options for the interruption tests (wall and specular wall at 96², as
 /// small(), with three of its methods), interrupted where `arm` sets a hook to.
 json interrupted_profile(const TempDir& folder, int& rows, int& timed,
@@ -372,6 +382,29 @@ TEST(Profile, InterruptedDuringTheErrorsKeepsThemWithoutTiming) {
   ASSERT_TRUE(page.ok) << page.log;
   EXPECT_NE(page.dom.find("data-report-ok=\"yes\""), std::string::npos);
   EXPECT_EQ(page.log.find("Uncaught"), std::string::npos) << page.log;
+  // compare_profiles.py against the full run: the four common rows have the same error figures,
+  // and no timing to compare (no table).
+  const auto [rc, out] =
+      compare_profiles(small().dir / "profile.json", folder.path / "profile.json", folder.path / "compare.txt");
+  EXPECT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("4 rows in common, 4 of them without timing"), std::string::npos) << out;
+  EXPECT_NE(out.find("error figures identical: yes"), std::string::npos) << out;
+  EXPECT_EQ(out.find("| figure |"), std::string::npos) << out;
+}
+
+// compare_profiles.py on a report against itself: every row of every figure within the tolerance,
+// the same error figures; and exit status 2 for a file that is not a report.
+TEST(Profile, CompareProfilesAgreesWithItselfAndRefusesOtherFiles) {
+  const auto& p = small();
+  const auto [rc, out] = compare_profiles(p.dir / "profile.json", p.dir / "profile.json", p.dir / "self.txt");
+  EXPECT_EQ(rc, 0) << out;
+  for (const char* figure : {"| frame, 1 thread (ns/fragment) | 12/12 |", "| normalize (ns/vector) | 12/12 |",
+                             "| normalize ratio to math:float | 12/12 |"})
+    EXPECT_NE(out.find(figure), std::string::npos) << figure << "\n" << out;
+  EXPECT_NE(out.find("error figures identical: yes"), std::string::npos) << out;
+  const auto [bad, why] = compare_profiles(p.dir / "profile.json", p.dir / "profile.csv", p.dir / "bad.txt");
+  EXPECT_EQ(bad, 2) << why;
+  EXPECT_NE(why.find("is not a readable profile report"), std::string::npos) << why;
 }
 
 // Ctrl-C during the timing (here: at the end of the first of three rounds): every row is timed,
