@@ -61,8 +61,8 @@ struct ProfileOptions {
 
 /// Run a profile and write DIR/profile.json, DIR/profile.csv and DIR/index.html.
 /// Returns the number of (scene, method) rows written: every method whose error figures are done,
-/// timed or not ("timed" in the JSON; their number in *timed_rows). Stops early (keeping what is done) when interrupted via
-/// profile_interrupt().
+/// timed or not ("timed" in the JSON; the timed ones' number in *timed_rows). Stops early, keeping
+/// what is done, when interrupted via profile_interrupt().
 int run_profile(const ProfileOptions& options, int* timed_rows = nullptr);
 /// Ask a running profile to stop after the current measurement (async-signal-safe).
 void profile_interrupt();
