@@ -342,8 +342,9 @@ struct MethodResult {
   std::vector<std::string> heatmaps;     ///< per site: image file name under img/
   std::string diff_image;
   double image_max = 0, image_mean = 0, image_share = 0, psnr = INFINITY;
-  bool timed = false;  ///< has timing samples (false: errors only, or interrupted before its first)
   Timing frame_ns_1, frame_ns_all, normalize_ns;
+  /// Whether the row has timing samples (not: errors only, or interrupted before its first).
+  bool timed() const { return frame_ns_1.samples > 0; }
   /// The method's time over math:float's, measured alternately in the same run (one thread): the
   /// figure to compare between runs on a shared machine, where absolute times drift with the load.
   Timing frame_ratio_1, normalize_ratio;
@@ -782,7 +783,7 @@ int run_profile(const ProfileOptions& opt, int* timed_rows_out) {
     }
   }
   // The timing figures of every row that has a sample. Interrupted before a method's first sample,
-  // its row keeps its error figures and has no timing (timed = false).
+  // its row keeps its error figures and has no timing (timed() false).
   int rows = 0, timed_rows = 0;
   if (opt.timing) {
     for (size_t si = 0; si < results.size(); ++si) {
@@ -792,7 +793,6 @@ int run_profile(const ProfileOptions& opt, int* timed_rows_out) {
         const Timed& t = sc.timed[k];
         if (t.frame_ns_1.empty()) continue;
         MethodResult& mr = sr.methods[k];
-        mr.timed = true;
         ++timed_rows;
         mr.normalize_ns = timing_of(t.normalize_ns);
         mr.normalize_ratio = timing_of(t.normalize_ratio);
@@ -841,11 +841,11 @@ int run_profile(const ProfileOptions& opt, int* timed_rows_out) {
     for (const auto& mr : sr.methods) {
       // A row without timing (interrupted before its first sample, or errors only): its timing
       // fields are empty in the CSV and null in the JSON.
-      const auto timed = [&](const Timing& t) { return mr.timed ? fmt(t.median, 6) : std::string(); };
-      const auto timed_json = [&](const Timing& t) { return mr.timed ? to_json(t) : json(nullptr); };
+      const auto timed = [&](const Timing& t) { return mr.timed() ? fmt(t.median, 6) : std::string(); };
+      const auto timed_json = [&](const Timing& t) { return mr.timed() ? to_json(t) : json(nullptr); };
       json jm;
       jm["method"] = mr.method.label;
-      jm["timed"] = mr.timed;
+      jm["timed"] = mr.timed();
       for (size_t k = 0; k < sr.sites.size(); ++k) {
         jm["sites"][sr.sites[k]] = {{"angular_error_deg", to_json(mr.angular[k])},
                                     {"length_error", to_json(mr.length[k])},
@@ -867,7 +867,7 @@ int run_profile(const ProfileOptions& opt, int* timed_rows_out) {
       jm["frame_ns_per_fragment"] = {{"threads_1", timed_json(mr.frame_ns_1)},
                                      {"threads_all", timed_json(mr.frame_ns_all)}};
       jm["normalize_ns_per_vector"] = timed_json(mr.normalize_ns);
-      jm["per_sample"] = mr.timed ? json{{"frames_threads_1", mr.frames_per_sample_1},
+      jm["per_sample"] = mr.timed() ? json{{"frames_threads_1", mr.frames_per_sample_1},
                                          {"frames_threads_all", mr.frames_per_sample_all},
                                          {"normalize_passes", mr.passes_per_sample}}
                                   : json(nullptr);
@@ -920,7 +920,7 @@ int run_profile(const ProfileOptions& opt, int* timed_rows_out) {
       for (const auto& a : sr.methods[i].angular) e = std::max(e, a.mean);
       ey[i] = e;
     }
-    const auto on_plot = [&](size_t i) { return sr.methods[i].timed; };
+    const auto on_plot = [&](size_t i) { return sr.methods[i].timed(); };
     // "math:none" leaves the length wrong: its direction is exact, but it is no normalization, so it
     // is drawn as the floor and kept off the front.
     std::vector<bool> pareto(n, true);
@@ -931,7 +931,7 @@ int run_profile(const ProfileOptions& opt, int* timed_rows_out) {
         if (k != i && on_plot(k) && sr.methods[k].method.label != "math:none" && tx[k] <= tx[i] && ey[k] <= ey[i] &&
             (tx[k] < tx[i] || ey[k] < ey[i]))
           pareto[i] = false;
-    const bool plot = std::any_of(sr.methods.begin(), sr.methods.end(), [](const MethodResult& m) { return m.timed; });
+    const bool plot = std::any_of(sr.methods.begin(), sr.methods.end(), [](const MethodResult& m) { return m.timed(); });
     if (!plot) h << "<p>No row of this scene was timed, so there is no plot of error against time.</p>\n";
     const int this_plot = plot_id;
     if (plot) {
@@ -994,7 +994,7 @@ int run_profile(const ProfileOptions& opt, int* timed_rows_out) {
           << fmt(mr.angular[k].rms) << "</td><td>" << fmt(mr.angular[k].p99) << "</td><td>" << fmt(mr.angular[k].p999)
           << "</td><td>" << fmt(mr.length[k].max) << "</td>";
       auto t = [&](const Timing& tm) {
-        if (!mr.timed) return std::string("not timed");
+        if (!mr.timed()) return std::string("not timed");
         return fmt(tm.median, 3) + " [" + fmt(tm.min, 3) + "&ndash;" + fmt(tm.max, 3) + "]";
       };
       h << "<td>" << mr.image_max << "</td><td>" << fmt(mr.image_mean, 3) << "</td><td>"
