@@ -781,21 +781,26 @@ CGT_INLINE bool vwindow_bilinear(const int32_t* base, int w, int h, vi off, vi x
 }
 
 /// Channel c of packed texels (r | g << 8 | b << 16 | a << 24) as its byte, and as byte / 255.0f.
-/// With AVX-512 the quotient comes without a division: q = x * (1/255), then one correction
-/// q + (x − 255 q) * (1/255) in fused multiply-adds. For the 256 bytes that is the correctly
-/// rounded x / 255 (the plain product is not, for 126 of them); SamplerFast's
-/// EveryByteDecodesAsItsDivisionBy255 checks all of them. Two FMAs and a multiply cost less than
-/// one 16-lane division, and a bilinear RGB8 lookup decodes 12 channels.
+/// With AVX-512 the quotient comes without a division, as x * (hi + lo) in one multiply and one
+/// fused multiply-add: fma(x, hi, x * lo), where hi is 1/255 rounded to float and lo the float
+/// nearest the rest (1/255 − hi). x * hi is exact inside the fma and x * lo is off by far less
+/// than the distance of any x / 255 from a rounding midpoint (its binary digits repeat x's 8 bits,
+/// so it is never near one), so the one rounding gives the correctly rounded x / 255 for every
+/// byte (the plain product x * hi does not, for 126 of them); SamplerFast's
+/// EveryByteDecodesAsItsDivisionBy255 checks all 256. Two operations, where a 16-lane division
+/// costs several times more, and a bilinear RGB8 lookup decodes 12 channels. (The earlier form,
+/// q = x * hi corrected by q + (x − 255 q) * hi, is also exact and takes three.)
 CGT_INLINE vi vbyte(vi p, int c) { return (p >> (8 * c)) & 255; }
+inline constexpr float kInv255Hi = static_cast<float>(1.0 / 255.0);
+inline constexpr float kInv255Lo = static_cast<float>(1.0 / 255.0 - static_cast<double>(kInv255Hi));
 CGT_INLINE vf vunorm8(vi p, int c) {
   const vf x = stdx::static_simd_cast<vf>(vbyte(p, c));
 #if defined(__AVX512F__)
   alignas(64) float a[kW];
   x.copy_to(a, stdx::vector_aligned);
-  const __m512 vx = _mm512_load_ps(a), r = _mm512_set1_ps(1.0f / 255.0f);
-  const __m512 q = _mm512_mul_ps(vx, r);
-  const __m512 e = _mm512_fnmadd_ps(q, _mm512_set1_ps(255.0f), vx);
-  _mm512_store_ps(a, _mm512_fmadd_ps(e, r, q));
+  const __m512 vx = _mm512_load_ps(a);
+  const __m512 hi = _mm512_set1_ps(kInv255Hi), lo = _mm512_set1_ps(kInv255Lo);
+  _mm512_store_ps(a, _mm512_fmadd_ps(vx, hi, _mm512_mul_ps(vx, lo)));
   return vf(a, stdx::vector_aligned);
 #else
   return x / 255.0f;
