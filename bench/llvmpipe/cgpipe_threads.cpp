@@ -8,6 +8,14 @@
 // Per scene, normalize method and size, one renderer per thread count is prepared; the timed frames
 // go round-robin over the thread counts (frame 1 at every count, then frame 2 …), so a slow phase of
 // a shared machine hits every count alike. Speed-up = median(first count) / median(this count).
+//
+// --per-cpu-base (first count 1): each frame is also drawn at one thread pinned to each CPU the
+// process may use, in turn, so that a machine whose CPUs run at different speeds (a shared host's
+// vCPUs do, at times) is seen as such: the "average CPU" one-thread time is the harmonic mean of
+// the per-CPU medians (n CPUs at rates 1/T_c together do the work in 1 / sum(1/T_c), n times
+// faster than one CPU at the mean rate), and "balanced" speed-up = that time / median, whose
+// ideal at n threads on n CPUs is n whatever the CPUs' speeds.
+#include <sched.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -18,6 +26,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -36,7 +45,30 @@ struct Options {
   std::vector<int> sizes{1024, 2048};
   std::vector<int> threads;
   int frames = 15, warmup = 3;
+  bool per_cpu_base = false;
   std::string json_path;
+};
+
+/// The CPUs this process may run on, and pinning the calling thread to one of them or back.
+struct Affinity {
+  cpu_set_t all{};
+  std::vector<int> cpus;
+  Affinity() {
+    CPU_ZERO(&all);
+    if (sched_getaffinity(0, sizeof all, &all) != 0) throw std::runtime_error("cannot read the CPU affinity");
+    for (int c = 0; c < CPU_SETSIZE; ++c)
+      if (CPU_ISSET(c, &all)) cpus.push_back(c);
+  }
+  static void pin(int cpu) {
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    CPU_SET(cpu, &one);
+    if (sched_setaffinity(0, sizeof one, &one) != 0)
+      throw std::runtime_error("cannot run on CPU " + std::to_string(cpu));
+  }
+  void restore() const {
+    if (sched_setaffinity(0, sizeof all, &all) != 0) throw std::runtime_error("cannot restore the CPU affinity");
+  }
 };
 
 /// FNV-1a over the RGBA8 framebuffer: equal images have equal hashes, and a single differing byte
@@ -75,6 +107,7 @@ std::string fmt(const char* f, double v) {
 
 json run(const Options& o) {
   json rows = json::array();
+  const Affinity aff;
   for (const std::string& scene : o.scenes)
     for (const std::string& norm : o.normalize)
       for (int size : o.sizes) {
@@ -86,25 +119,50 @@ json run(const Options& o) {
         for (int w = 0; w < o.warmup; ++w)
           for (auto& x : r) x->draw_frame();
         std::vector<std::vector<double>> ms(r.size());
-        for (int f = 0; f < o.frames; ++f)
+        std::vector<std::vector<double>> per_cpu(o.per_cpu_base ? aff.cpus.size() : 0);
+        const size_t bytes = static_cast<size_t>(size) * size * 4;
+        const uint64_t h0 = image_hash(r[0]->rgba8(), bytes);
+        bool pinned_identical = true;
+        for (int f = 0; f < o.frames; ++f) {
+          for (size_t c = 0; c < per_cpu.size(); ++c) {  // r[0] draws inline: all of it on that CPU
+            Affinity::pin(aff.cpus[c]);
+            const auto t0 = Clock::now();
+            r[0]->draw_frame();
+            per_cpu[c].push_back(lpbench::ms_since(t0));
+            pinned_identical = pinned_identical && image_hash(r[0]->rgba8(), bytes) == h0;
+          }
+          if (!per_cpu.empty()) aff.restore();  // before the pools' frames: the caller is one of their threads
           for (size_t k = 0; k < r.size(); ++k) {
             const auto t0 = Clock::now();
             r[k]->draw_frame();
             ms[k].push_back(lpbench::ms_since(t0));
           }
-        const size_t bytes = static_cast<size_t>(size) * size * 4;
-        const uint64_t h0 = image_hash(r[0]->rgba8(), bytes);
+        }
         const double base = lpbench::summarize(ms[0]).median;
+        // The average CPU's one-thread time: the harmonic mean of the per-CPU medians.
+        double rate = 0;
+        json cpus = json::array();
+        for (size_t c = 0; c < per_cpu.size(); ++c) {
+          const lpbench::Summary s = lpbench::summarize(per_cpu[c]);
+          rate += 1.0 / s.median;
+          cpus.push_back({{"cpu", aff.cpus[c]}, {"ms", {{"median", s.median}, {"min", s.min}, {"max", s.max}}}});
+        }
+        const double average_cpu = per_cpu.empty() ? 0.0 : static_cast<double>(per_cpu.size()) / rate;
         for (size_t k = 0; k < r.size(); ++k) {
           const lpbench::Summary s = lpbench::summarize(ms[k]);
-          rows.push_back({{"scene", scene},
-                          {"normalize", norm},
-                          {"size", size},
-                          {"threads", o.threads[k]},
-                          {"ms", {{"median", s.median}, {"min", s.min}, {"max", s.max}, {"p25", s.p25}, {"p75", s.p75}}},
-                          {"fragments", stats.fragments_shaded},
-                          {"speedup", base / s.median},
-                          {"identical", image_hash(r[k]->rgba8(), bytes) == h0}});
+          json row = {{"scene", scene},
+                      {"normalize", norm},
+                      {"size", size},
+                      {"threads", o.threads[k]},
+                      {"ms", {{"median", s.median}, {"min", s.min}, {"max", s.max}, {"p25", s.p25}, {"p75", s.p75}}},
+                      {"fragments", stats.fragments_shaded},
+                      {"speedup", base / s.median},
+                      {"identical", image_hash(r[k]->rgba8(), bytes) == h0 && (k > 0 || pinned_identical)}};
+          if (!per_cpu.empty()) {
+            row["speedup_balanced"] = average_cpu / s.median;
+            if (k == 0) row["one_thread_per_cpu"] = cpus, row["average_cpu_ms"] = average_cpu;
+          }
+          rows.push_back(std::move(row));
         }
         std::fprintf(stderr, "%s %s %d²: done\n", scene.c_str(), norm.c_str(), size);
       }
@@ -117,9 +175,14 @@ void print_markdown(const Options& o, const json& rows) {
      << isa() << ".\n\nms/frame: median (min–max) over " << o.frames << " frames after " << o.warmup
      << " warm-up frames, round-robin over the thread counts. Speed-up = median at " << o.threads.front()
      << " thread(s) / median; efficiency = speed-up × " << o.threads.front() << " / threads. Image: RGBA8 "
-     << "bit-identical to the " << o.threads.front() << "-thread frame.\n\n"
-     << "| scene | normalize | size | threads | cgpipe ms | Mfrag/s | speed-up | efficiency | image |\n"
-     << "|---|---|---|---|---|---|---|---|---|\n";
+     << "bit-identical to the " << o.threads.front() << "-thread frame.\n\n";
+  if (o.per_cpu_base)
+    md << "Per CPU: the one-thread frames pinned to each CPU in turn (median ms); average CPU = their "
+       << "harmonic mean; balanced speed-up = average CPU / median (ideal: the thread count, up to the "
+       << "number of CPUs).\n\n";
+  md << "| scene | normalize | size | threads | cgpipe ms | Mfrag/s | speed-up | efficiency |"
+     << (o.per_cpu_base ? " one thread per CPU | balanced speed-up |" : "") << " image |\n"
+     << "|---|---|---|---|---|---|---|---|" << (o.per_cpu_base ? "---|---|" : "") << "---|\n";
   for (const json& r : rows) {
     const double med = r["ms"]["median"], sp = r["speedup"];
     const int t = r["threads"];
@@ -127,8 +190,16 @@ void print_markdown(const Options& o, const json& rows) {
        << r["size"].get<int>() << "² | " << t << " | " << fmt("%.2f", med) << " (" << fmt("%.2f", r["ms"]["min"])
        << "–" << fmt("%.2f", r["ms"]["max"]) << ") | "
        << fmt("%.0f", static_cast<double>(r["fragments"].get<uint64_t>()) / (med * 1e3)) << " | "
-       << fmt("%.2f×", sp) << " | " << fmt("%.0f%%", 100.0 * sp * o.threads.front() / t) << " | "
-       << (r["identical"].get<bool>() ? "identical" : "DIFFERS") << " |\n";
+       << fmt("%.2f×", sp) << " | " << fmt("%.0f%%", 100.0 * sp * o.threads.front() / t) << " | ";
+    if (o.per_cpu_base) {
+      if (r.contains("one_thread_per_cpu")) {
+        for (const json& c : r["one_thread_per_cpu"])
+          md << "CPU " << c["cpu"].get<int>() << " " << fmt("%.2f", c["ms"]["median"]) << ", ";
+        md << "average " << fmt("%.2f", r["average_cpu_ms"]);
+      }
+      md << " | " << fmt("%.2f×", r["speedup_balanced"]) << " | ";
+    }
+    md << (r["identical"].get<bool>() ? "identical" : "DIFFERS") << " |\n";
   }
   std::cout << md.str();
 }
@@ -161,10 +232,17 @@ int main(int argc, char** argv) {
   app.add_option("--frames", o.frames, "timed frames per thread count")->check(CLI::Range(1, 100000))->capture_default_str();
   app.add_option("--warmup", o.warmup, "untimed frames per thread count")->check(CLI::Range(0, 100000))->capture_default_str();
   app.add_option("--json", o.json_path, "also write every row as JSON");
+  app.add_flag("--per-cpu-base", o.per_cpu_base,
+               "also draw each frame at one thread pinned to each CPU in turn, and give the speed-up against "
+               "the average CPU (for machines whose CPUs differ in speed; the first thread count must be 1)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  }
+  if (o.per_cpu_base && o.threads.front() != 1) {
+    std::fprintf(stderr, "cgpipe_threads: error: --per-cpu-base needs 1 as the first --threads count\n");
+    return 2;
   }
   json rows;
   try {
