@@ -141,10 +141,35 @@ inline void append_interleaved(const std::vector<uint32_t>& list, size_t S, std:
       if (s * len + i < n) out.push_back(list[s * len + i]);
 }
 
+/// A draw's working memory, kept per thread from one draw to the next (Pipeline::draw): the clip
+/// vertices, the setup's arrays, the tile order and the per-tile statistics. Allocated anew each
+/// draw, the larger of these came from fresh pages (glibc maps blocks over 128 KiB afresh and
+/// returns freed heap tops), and their first-touch page faults were serial time: 0.41 ms a frame
+/// for the torus at 2048² on the 2-core development VM (452 tiles of statistics), against 0.32 ms
+/// for its whole vertex stage, setup and binning.
+template <int K>
+struct DrawScratch {
+  std::vector<float> vdata;
+  SetupStorage<K> setup;
+  std::vector<uint32_t> tiles, idle;
+  std::vector<uint8_t> is_active;
+  std::vector<FrameStats> per;
+  /// Kept after a draw up to this much; a larger draw's memory is given back.
+  static constexpr size_t kKeepBytes = size_t(64) << 20;
+  size_t capacity_bytes() const {
+    return vdata.capacity() * sizeof(float) + setup.capacity_bytes() +
+           (tiles.capacity() + idle.capacity()) * sizeof(uint32_t) + is_active.capacity() +
+           per.capacity() * sizeof(FrameStats);
+  }
+  void trim() {
+    if (capacity_bytes() > kKeepBytes) *this = DrawScratch{};
+  }
+};
+
 template <class VP, class FP, class L, bool kDepth, bool kDump>
 void raster_tiles(const TriangleSetup<VaryingLayout<VP, FP>::K>& su,
                   const RasterShared<VaryingLayout<VP, FP>::K>& sh, const typename FP::Uniforms& fu,
-                  ThreadPool* pool, FrameStats& total) {
+                  ThreadPool* pool, DrawScratch<VaryingLayout<VP, FP>::K>& scratch, FrameStats& total) {
   const auto& active = su.active_tiles();
   // Jobs taken at the same time (consecutive indices) come from S different stretches of the
   // tile list, so that the threads write far apart in the framebuffer (other tile rows, other
@@ -153,19 +178,23 @@ void raster_tiles(const TriangleSetup<VaryingLayout<VP, FP>::K>& su,
   // The image does not depend on the order.
   const size_t S = static_cast<size_t>(std::max(1, pool ? pool->threads() : 1));
   const size_t all = static_cast<size_t>(su.tiles_x()) * static_cast<size_t>(su.tiles_y());
-  std::vector<uint32_t> tiles;
+  std::vector<uint32_t>& tiles = scratch.tiles;
+  tiles.clear();
   tiles.reserve(sh.clear ? all : active.size());
   append_interleaved(active, S, tiles);
   const size_t shaded = tiles.size();
   if (sh.clear) {  // then every tile no triangle touches, to be cleared only
-    std::vector<uint8_t> is_active(all, 0);
+    std::vector<uint8_t>& is_active = scratch.is_active;
+    is_active.assign(all, 0);
     for (uint32_t t : active) is_active[t] = 1;
-    std::vector<uint32_t> idle;
+    std::vector<uint32_t>& idle = scratch.idle;
+    idle.clear();
     for (size_t t = 0; t < all; ++t)
       if (!is_active[t]) idle.push_back(static_cast<uint32_t>(t));
     append_interleaved(idle, S, tiles);
   }
-  std::vector<FrameStats> per(shaded);
+  std::vector<FrameStats>& per = scratch.per;
+  per.assign(shaded, FrameStats{});
   auto job = [&](int j) {
     const uint32_t tile = tiles[static_cast<size_t>(j)];
     if (sh.clear) clear_tile(sh, su.tiles_x(), tile);
@@ -190,17 +219,17 @@ void raster_tiles(const TriangleSetup<VaryingLayout<VP, FP>::K>& su,
 template <class VP, class FP, class L, bool kDepth>
 void raster_dispatch_dump(const TriangleSetup<VaryingLayout<VP, FP>::K>& su,
                           const RasterShared<VaryingLayout<VP, FP>::K>& sh, const typename FP::Uniforms& fu,
-                          ThreadPool* pool, FrameStats& total) {
-  if (sh.dump) raster_tiles<VP, FP, L, kDepth, true>(su, sh, fu, pool, total);
-  else raster_tiles<VP, FP, L, kDepth, false>(su, sh, fu, pool, total);
+                          ThreadPool* pool, DrawScratch<VaryingLayout<VP, FP>::K>& scratch, FrameStats& total) {
+  if (sh.dump) raster_tiles<VP, FP, L, kDepth, true>(su, sh, fu, pool, scratch, total);
+  else raster_tiles<VP, FP, L, kDepth, false>(su, sh, fu, pool, scratch, total);
 }
 
 template <class VP, class FP, class L>
 void raster_dispatch(const TriangleSetup<VaryingLayout<VP, FP>::K>& su,
                      const RasterShared<VaryingLayout<VP, FP>::K>& sh, const typename FP::Uniforms& fu,
-                     ThreadPool* pool, FrameStats& total) {
-  if (sh.depth) raster_dispatch_dump<VP, FP, L, true>(su, sh, fu, pool, total);
-  else raster_dispatch_dump<VP, FP, L, false>(su, sh, fu, pool, total);
+                     ThreadPool* pool, DrawScratch<VaryingLayout<VP, FP>::K>& scratch, FrameStats& total) {
+  if (sh.depth) raster_dispatch_dump<VP, FP, L, true>(su, sh, fu, pool, scratch, total);
+  else raster_dispatch_dump<VP, FP, L, false>(su, sh, fu, pool, scratch, total);
 }
 
 }  // namespace detail
@@ -216,9 +245,12 @@ void Pipeline<VP, FP>::draw(Framebuffer& fb, const RasterState& state, std::span
   st.draws = 1;
 
   const double cpu0 = detail::thread_cpu_ms();
+  // This thread's working memory from its previous draw (a draw never starts another draw).
+  static thread_local detail::DrawScratch<K> scratch;
   // Vertex fetch + vertex program (L = float, one vertex at a time): clip position + K varyings.
   auto t0 = std::chrono::steady_clock::now();
-  std::vector<float> vdata(vertices.size() * S);
+  std::vector<float>& vdata = scratch.vdata;
+  vdata.resize(vertices.size() * S);  // every element written below
   for (size_t i = 0; i < vertices.size(); ++i) {
     const auto out = VP::template main<float>(vertices[i], vu);
     Layout::extract(out, &vdata[i * S], &vdata[i * S + 4]);
@@ -227,7 +259,7 @@ void Pipeline<VP, FP>::draw(Framebuffer& fb, const RasterState& state, std::span
 
   // Primitive assembly, culling, clipping, setup, binning.
   t0 = std::chrono::steady_clock::now();
-  detail::TriangleSetup<K> su(fb, state);
+  detail::TriangleSetup<K> su(fb, state, scratch.setup);
   const size_t nv = vertices.size();
   {
     const size_t elements = indices.empty() ? nv : indices.size();  // triangles before clipping:
@@ -269,9 +301,9 @@ void Pipeline<VP, FP>::draw(Framebuffer& fb, const RasterState& state, std::span
   }
   if (shade) {
     if (options.lanes == LaneMode::Scalar)
-      detail::raster_dispatch<VP, FP, cg::ScalarLanes<4>>(su, sh, fu, options.pool, st);
+      detail::raster_dispatch<VP, FP, cg::ScalarLanes<4>>(su, sh, fu, options.pool, scratch, st);
     else
-      detail::raster_dispatch<VP, FP, cg::SimdLanes<cg::kNativeLanes>>(su, sh, fu, options.pool, st);
+      detail::raster_dispatch<VP, FP, cg::SimdLanes<cg::kNativeLanes>>(su, sh, fu, options.pool, scratch, st);
   }
   if (options.dumps) {
     DumpBuffers& d = *options.dumps;
@@ -296,6 +328,7 @@ void Pipeline<VP, FP>::draw(Framebuffer& fb, const RasterState& state, std::span
     }
   }
   st.ms_raster_shade = detail::ms_since(t0);
+  scratch.trim();
   st.ms_caller_cpu = detail::thread_cpu_ms() - cpu0;
   if (options.stats) *options.stats += st;
 }

@@ -48,13 +48,41 @@ struct Scissor {
 
 inline int64_t floor_div(int64_t a, int64_t b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
 
-/// Triangle setup for one draw: clipping, culling, snapping, edge functions, binning.
+/// One (tile, triangle) entry of binning.
+struct BinPair {
+  uint32_t tile, tri;
+};
+
+/// The arrays a draw's setup fills. Pipeline::draw keeps one per thread from draw to draw
+/// (DrawScratch in pipeline_impl.h), so that a draw reuses the previous draw's memory instead of
+/// allocating, and page-faulting, the same amount again.
+template <int K>
+struct SetupStorage {
+  std::vector<SetupTri<K>> tris;
+  std::vector<BinPair> pairs;
+  std::vector<uint32_t> tile_start, bins, active_tiles, fill;
+  size_t capacity_bytes() const {
+    return tris.capacity() * sizeof(SetupTri<K>) + pairs.capacity() * sizeof(BinPair) +
+           (tile_start.capacity() + bins.capacity() + active_tiles.capacity() + fill.capacity()) * sizeof(uint32_t);
+  }
+};
+
+/// Triangle setup for one draw: clipping, culling, snapping, edge functions, binning. Its arrays
+/// live in `storage` (emptied here, their capacity kept), which must outlive it.
 template <int K>
 class TriangleSetup {
  public:
   static constexpr int S = 4 + K;  // floats per clip vertex
 
-  TriangleSetup(const Framebuffer& fb, const RasterState& st) : state_(st) {
+  TriangleSetup(const Framebuffer& fb, const RasterState& st, SetupStorage<K>& storage)
+      : state_(st), tris_(storage.tris), pairs_(storage.pairs), tile_start_(storage.tile_start),
+        bins_(storage.bins), active_tiles_(storage.active_tiles), fill_(storage.fill) {
+    tris_.clear();
+    pairs_.clear();
+    tile_start_.clear();
+    bins_.clear();
+    active_tiles_.clear();
+    fill_.clear();
     const Viewport& vp = st.viewport;
     int vx = vp.x, vy = vp.y, vw = vp.width, vh = vp.height;
     if (vw == 0 && vh == 0) {
@@ -178,8 +206,8 @@ class TriangleSetup {
     }
     for (int i = 0; i < ntiles; ++i) tile_start_[i + 1] += tile_start_[i];
     bins_.resize(pairs_.size());
-    std::vector<uint32_t> fill(tile_start_.begin(), tile_start_.end() - 1);
-    for (const auto& p : pairs_) bins_[fill[p.tile]++] = p.tri;  // stable: submission order
+    fill_.assign(tile_start_.begin(), tile_start_.end() - 1);
+    for (const auto& p : pairs_) bins_[fill_[p.tile]++] = p.tri;  // stable: submission order
     active_tiles_.clear();
     for (int i = 0; i < ntiles; ++i)
       if (tile_start_[i + 1] > tile_start_[i]) active_tiles_.push_back(static_cast<uint32_t>(i));
@@ -291,18 +319,15 @@ class TriangleSetup {
     return Result::Ok;
   }
 
-  struct Pair {
-    uint32_t tile, tri;
-  };
   RasterState state_;
   double hw_, hh_, cx_, cy_, hz_, cz_;
   float zlo_, zhi_;
   Scissor scissor_;
   ClipPlanes planes_{};
   int tiles_x_, tiles_y_;
-  std::vector<SetupTri<K>> tris_;
-  std::vector<Pair> pairs_;
-  std::vector<uint32_t> tile_start_, bins_, active_tiles_;
+  std::vector<SetupTri<K>>& tris_;
+  std::vector<BinPair>& pairs_;
+  std::vector<uint32_t>&tile_start_, &bins_, &active_tiles_, &fill_;
 };
 
 }  // namespace cgp::detail
