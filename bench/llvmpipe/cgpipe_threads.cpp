@@ -126,6 +126,7 @@ json run(const Options& o) {
         for (int f = 0; f < o.frames; ++f) {
           for (size_t c = 0; c < per_cpu.size(); ++c) {  // r[0] draws inline: all of it on that CPU
             Affinity::pin(aff.cpus[c]);
+            r[0]->draw_frame();  // untimed: the move to this CPU leaves its caches cold for one frame
             const auto t0 = Clock::now();
             r[0]->draw_frame();
             per_cpu[c].push_back(lpbench::ms_since(t0));
