@@ -327,7 +327,10 @@ class TriangleSetup {
   int tiles_x_, tiles_y_;
   std::vector<SetupTri<K>>& tris_;
   std::vector<BinPair>& pairs_;
-  std::vector<uint32_t>&tile_start_, &bins_, &active_tiles_, &fill_;
+  std::vector<uint32_t>& tile_start_;
+  std::vector<uint32_t>& bins_;
+  std::vector<uint32_t>& active_tiles_;
+  std::vector<uint32_t>& fill_;
 };
 
 }  // namespace cgp::detail
