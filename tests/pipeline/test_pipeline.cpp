@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <thread>
 #include <vector>
 
 #include "pipeline/counters.h"
@@ -134,6 +135,39 @@ TEST(Determinism, SameImageForAnyThreadCount) {
     EXPECT_EQ(std::memcmp(r.f.data(), ref.f.data(), r.f.size() * sizeof(float)), 0) << t;
     EXPECT_EQ(r.stats.fragments_passed_depth, ref.stats.fragments_passed_depth);
     EXPECT_EQ(r.stats.quads, ref.stats.quads);
+  }
+}
+
+// A draw reuses its thread's working memory from the previous draw (DrawScratch): a small draw
+// after a large one, on one thread, must give what the same draw gives on a thread that never drew.
+TEST(Determinism, ADrawAfterALargerDrawEqualsTheSameDrawOnAFreshThread) {
+  const auto small = [](int threads) {
+    cgp::Framebuffer fb(70, 50, {.depth = true, .float_color = true});
+    fb.clear({0.2f, 0.1f, 0.0f, 1.0f}, 1.0f);
+    RasterState st;
+    st.depth_test = true;
+    cgp::ThreadPool pool(threads);
+    const auto v = random_scene(90, 5);
+    cgp::FrameStats s;
+    cgp::DrawOptions o{threads ? &pool : nullptr, LaneMode::Simd, &s, nullptr};
+    cgp::Pipeline<testprog::PassVP, testprog::FancyFP>::draw(fb, st, v, {}, {}, {1.5f}, o);
+    return Result{fb.hash(), std::vector<float>(fb.rgba32f(), fb.rgba32f() + 70 * 50 * 4), s};
+  };
+  for (int threads : {0, 2}) {
+    Result fresh;
+    std::thread([&] { fresh = small(threads); }).join();
+    EXPECT_GT(fresh.stats.fragments_shaded, 500u);
+    const Result large = render(threads, LaneMode::Simd);  // 4 draws of 300 triangles at 300x220
+    EXPECT_GT(large.stats.fragments_shaded, 20u * fresh.stats.fragments_shaded);
+    for (int again = 0; again < 2; ++again) {
+      const Result r = small(threads);
+      EXPECT_EQ(r.hash, fresh.hash) << threads << " threads, after " << again << " small draws";
+      EXPECT_EQ(std::memcmp(r.f.data(), fresh.f.data(), r.f.size() * sizeof(float)), 0) << threads;
+      EXPECT_EQ(r.stats.triangles_in, fresh.stats.triangles_in);
+      EXPECT_EQ(r.stats.quads, fresh.stats.quads);
+      EXPECT_EQ(r.stats.fragments_passed_depth, fresh.stats.fragments_passed_depth);
+      EXPECT_EQ(r.stats.tiles_partial + r.stats.tiles_full, fresh.stats.tiles_partial + fresh.stats.tiles_full);
+    }
   }
 }
 
