@@ -780,27 +780,26 @@ CGT_INLINE bool vwindow_bilinear(const int32_t* base, int w, int h, vi off, vi x
 #endif
 }
 
-/// 1/255 as the sum of two floats: hi rounded to float, lo the float nearest the rest.
-inline constexpr float kInv255Hi = static_cast<float>(1.0 / 255.0);
-inline constexpr float kInv255Lo = static_cast<float>(1.0 / 255.0 - static_cast<double>(kInv255Hi));
-
 /// Channel c of packed texels (r | g << 8 | b << 16 | a << 24) as its byte, and as byte / 255.0f.
 /// With AVX-512 the quotient comes without a division, in one multiply and one fused
-/// multiply-add: fma(x, hi, x * lo) with hi = kInv255Hi, lo = kInv255Lo. x * hi is exact inside
-/// the fma and x * lo is off by far less than the distance of any x / 255 from a rounding midpoint
-/// (its binary digits repeat x's 8 bits, so it is never near one), so the one rounding gives the
-/// correctly rounded x / 255 for every byte (the plain product x * hi does not, for 126 of them);
-/// SamplerFast's EveryByteDecodesAsItsDivisionBy255 checks all 256. Two operations, where a
-/// 16-lane division costs several times more, and a bilinear RGB8 lookup decodes 12 channels.
-/// (The earlier form, q = x * hi corrected by q + (x − 255 q) * hi, is also exact and takes three.)
+/// multiply-add: fma(x, hi, x * lo), 1/255 split into two floats (hi = 1/255 rounded to float, lo
+/// the float nearest the rest 1/255 − hi). x * hi is exact inside the fma and x * lo is off by far
+/// less than the distance of any x / 255 from a rounding midpoint (its binary digits repeat x's 8
+/// bits, so it is never near one), so the one rounding gives the correctly rounded x / 255 for
+/// every byte (the plain product x * hi does not, for 126 of them); SamplerFast's
+/// EveryByteDecodesAsItsDivisionBy255 checks all 256. Two operations, where a 16-lane division
+/// costs several times more, and a bilinear RGB8 lookup decodes 12 channels. (The earlier form,
+/// q = x * hi corrected by q + (x − 255 q) * hi, is also exact and takes three.)
 CGT_INLINE vi vbyte(vi p, int c) { return (p >> (8 * c)) & 255; }
 CGT_INLINE vf vunorm8(vi p, int c) {
   const vf x = stdx::static_simd_cast<vf>(vbyte(p, c));
 #if defined(__AVX512F__)
   alignas(64) float a[kW];
   x.copy_to(a, stdx::vector_aligned);
+  constexpr float kHi = static_cast<float>(1.0 / 255.0);
+  constexpr float kLo = static_cast<float>(1.0 / 255.0 - static_cast<double>(kHi));
   const __m512 vx = _mm512_load_ps(a);
-  const __m512 hi = _mm512_set1_ps(kInv255Hi), lo = _mm512_set1_ps(kInv255Lo);
+  const __m512 hi = _mm512_set1_ps(kHi), lo = _mm512_set1_ps(kLo);
   _mm512_store_ps(a, _mm512_fmadd_ps(vx, hi, _mm512_mul_ps(vx, lo)));
   return vf(a, stdx::vector_aligned);
 #else
