@@ -78,7 +78,8 @@ uint64_t Framebuffer::hash() const {
 
 // ---- ThreadPool --------------------------------------------------------------------------------
 ThreadPool::ThreadPool(int threads) : threads_(std::max(0, threads)) {
-  for (int i = 1; i < threads_; ++i) workers_.emplace_back([this] { worker_loop(); });
+  if (threads_ > 1) ranges_ = std::make_unique<Range[]>(static_cast<size_t>(threads_));
+  for (int t = 1; t < threads_; ++t) workers_.emplace_back([this, t] { worker_loop(t); });
 }
 
 ThreadPool::~ThreadPool() {
@@ -92,11 +93,45 @@ ThreadPool::~ThreadPool() {
 
 int ThreadPool::threads() const { return threads_; }
 
-void ThreadPool::run_jobs(JobFn fn, void* ctx, int count) {
+int ThreadPool::home_begin(int count, int threads, int t) {
+  return static_cast<int>(static_cast<int64_t>(count) * t / std::max(1, threads));
+}
+
+namespace {
+constexpr uint64_t pack_range(uint32_t front, uint32_t back) { return uint64_t{back} << 32 | front; }
+}  // namespace
+
+// Relaxed: the CAS on the one word is what makes each job taken once; the jobs' inputs were
+// published by the mutex that started the batch, and their results are published by the one
+// that ends it.
+int ThreadPool::take_front(int t) {
+  std::atomic<uint64_t>& fb = ranges_[static_cast<size_t>(t)].fb;
+  uint64_t v = fb.load(std::memory_order_relaxed);
   for (;;) {
-    const int i = next_.fetch_add(1, std::memory_order_relaxed);
-    if (i >= count) break;
-    fn(ctx, i);
+    const auto front = static_cast<uint32_t>(v), back = static_cast<uint32_t>(v >> 32);
+    if (front >= back) return -1;
+    if (fb.compare_exchange_weak(v, pack_range(front + 1, back), std::memory_order_relaxed)) return static_cast<int>(front);
+  }
+}
+
+int ThreadPool::take_back(int t) {
+  std::atomic<uint64_t>& fb = ranges_[static_cast<size_t>(t)].fb;
+  uint64_t v = fb.load(std::memory_order_relaxed);
+  for (;;) {
+    const auto front = static_cast<uint32_t>(v), back = static_cast<uint32_t>(v >> 32);
+    if (front >= back) return -1;
+    if (fb.compare_exchange_weak(v, pack_range(front, back - 1), std::memory_order_relaxed))
+      return static_cast<int>(back - 1);
+  }
+}
+
+void ThreadPool::run_jobs(int t, JobFn fn, void* ctx) {
+  for (int i; (i = take_front(t)) >= 0;) fn(ctx, i);
+  // Then the others' remaining jobs, from their ends (the jobs their owners would reach last),
+  // the next thread's first: until every range is empty.
+  for (int k = 1; k < threads_; ++k) {
+    const int victim = (t + k) % threads_;
+    for (int i; (i = take_back(victim)) >= 0;) fn(ctx, i);
   }
 }
 
@@ -105,23 +140,25 @@ void ThreadPool::run_batch(int count, JobFn fn, void* ctx) {
     std::lock_guard<std::mutex> lock(mutex_);
     fn_ = fn;
     ctx_ = ctx;
-    count_ = count;
-    next_.store(0, std::memory_order_relaxed);
+    for (int t = 0; t < threads_; ++t)
+      ranges_[static_cast<size_t>(t)].fb.store(
+          pack_range(static_cast<uint32_t>(home_begin(count, threads_, t)),
+                     static_cast<uint32_t>(home_begin(count, threads_, t + 1))),
+          std::memory_order_relaxed);
     busy_ = static_cast<int>(workers_.size());
     ++generation_;
   }
   start_cv_.notify_all();
-  run_jobs(fn, ctx, count);  // the caller works too
+  run_jobs(0, fn, ctx);  // the caller works too
   std::unique_lock<std::mutex> lock(mutex_);
   done_cv_.wait(lock, [this] { return busy_ == 0; });
 }
 
-void ThreadPool::worker_loop() {
+void ThreadPool::worker_loop(int t) {
   uint64_t seen = 0;
   for (;;) {
     JobFn fn;
     void* ctx;
-    int count;
     {
       std::unique_lock<std::mutex> lock(mutex_);
       start_cv_.wait(lock, [&] { return stop_ || generation_ != seen; });
@@ -129,9 +166,8 @@ void ThreadPool::worker_loop() {
       seen = generation_;
       fn = fn_;
       ctx = ctx_;
-      count = count_;
     }
-    run_jobs(fn, ctx, count);
+    run_jobs(t, fn, ctx);
     {
       std::lock_guard<std::mutex> lock(mutex_);
       if (--busy_ == 0) done_cv_.notify_one();

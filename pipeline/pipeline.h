@@ -23,6 +23,7 @@
 #pragma once
 
 #include <atomic>
+#include <memory>
 #include <condition_variable>
 #include <cstdint>
 #include <mutex>
@@ -214,26 +215,42 @@ class ThreadPool {
   int threads() const;
   /// Run job(i) for i in [0, count) on the workers (and the caller); returns when all are done.
   /// Jobs must not throw. Not reentrant: one parallel_for at a time per pool.
+  ///
+  /// Scheduling: thread t (0 = the caller, 1 … threads() − 1 the workers, the same threads from
+  /// call to call) owns the home range home_begin(count, t) … home_begin(count, t + 1) − 1 and
+  /// runs it in ascending order; a thread whose range is done takes the remaining jobs of the
+  /// others one at a time from their ends. So a caller that puts related jobs at related indices
+  /// gets them on the same thread from one call to the next (the tiles of a frame: their
+  /// framebuffer lines stay in that core's cache), and no thread waits while another has work.
   template <class F> void parallel_for(int count, F&& job);
+  /// The first job of thread t's home range (t = threads(): count); 0 … count in t.
+  static int home_begin(int count, int threads, int t);
 
   // Implementation. threads() = number of threads that execute jobs, the caller included:
   // threads - 1 workers are started; 0 and 1 both run every job inline on the caller.
  private:
   using JobFn = void (*)(void* ctx, int index);
   void run_batch(int count, JobFn fn, void* ctx);
-  void worker_loop();
-  void run_jobs(JobFn fn, void* ctx, int count);
+  void worker_loop(int t);
+  void run_jobs(int t, JobFn fn, void* ctx);
+  /// One thread's home range, front (next job) and back (one past the last) packed in one word
+  /// (front in the low half) so that the owner taking the front and a thief taking the back
+  /// never both take the last job; on its own cache line, written per job by its owner.
+  struct alignas(64) Range {
+    std::atomic<uint64_t> fb{0};
+  };
+  int take_front(int t);
+  int take_back(int t);
   int threads_ = 0;
   std::vector<std::thread> workers_;
+  std::unique_ptr<Range[]> ranges_;  // threads_ entries (none when inline)
   std::mutex mutex_;
   std::condition_variable start_cv_, done_cv_;
   uint64_t generation_ = 0;  // bumped per batch (guarded by mutex_)
   bool stop_ = false;
   JobFn fn_ = nullptr;
   void* ctx_ = nullptr;
-  int count_ = 0;
-  int busy_ = 0;                 // workers still inside the current batch (guarded by mutex_)
-  std::atomic<int> next_{0};     // next job index: the only shared state touched per job
+  int busy_ = 0;  // workers still inside the current batch (guarded by mutex_)
 };
 int default_thread_count();  ///< std::thread::hardware_concurrency(), at least 1
 

@@ -131,14 +131,38 @@ void clear_tile(const RasterShared<K>& sh, int tiles_x, uint32_t tile) {
   }
 }
 
-/// Appends `list` to `out` as S stretches of consecutive entries (the last ones shorter), taken in
-/// turn: stretch 0's first, stretch 1's first … stretch S−1's first, then each one's second …
-/// (for 10 entries and S = 2: 0 5 1 6 2 7 3 8 4 9). Every entry once; S = 1 keeps the order.
-inline void append_interleaved(const std::vector<uint32_t>& list, size_t S, std::vector<uint32_t>& out) {
-  const size_t n = list.size(), len = (n + S - 1) / S;
-  for (size_t i = 0; i < len; ++i)
-    for (size_t s = 0; s < S; ++s)
-      if (s * len + i < n) out.push_back(list[s * len + i]);
+/// A draw's jobs in S parts, one per thread of the pool (ThreadPool::parallel_for's home
+/// ranges): part s is stretch s of the tiles to shade (`active`, row-major) followed by stretch s
+/// of the tiles to clear only (with a pending clear, `all` > 0: every other tile of the `all`,
+/// also row-major; is_active[t] is then set for the tiles to shade). Stretch s of a list of n is
+/// its entries ThreadPool::home_begin(n, S, s) onwards, so part s starts within one entry of
+/// thread s's home range. Then a thread shades about the same tiles every frame, whose
+/// framebuffer and depth lines are still in its core's caches from the frame before, and the
+/// threads write far apart (other tile rows, other pages). Measured on the 2-core development VM,
+/// wall at 2048²: with fixed parts each thread ran at its one-thread speed; with every job taken
+/// by whichever thread was free (so each tile on either core, by turns), about 10 % slower. The
+/// image does not depend on the order.
+inline void order_tiles(const std::vector<uint32_t>& active, size_t all, int S, std::vector<uint8_t>& is_active,
+                        std::vector<uint32_t>& idle, std::vector<uint32_t>& out) {
+  out.clear();
+  if (all == 0) {
+    out.assign(active.begin(), active.end());
+    return;
+  }
+  out.reserve(all);
+  is_active.assign(all, 0);
+  for (uint32_t t : active) is_active[t] = 1;
+  idle.clear();
+  for (size_t t = 0; t < all; ++t)
+    if (!is_active[t]) idle.push_back(static_cast<uint32_t>(t));
+  const auto append_part = [&](const std::vector<uint32_t>& v, int s) {
+    const int n = static_cast<int>(v.size());
+    out.insert(out.end(), v.begin() + ThreadPool::home_begin(n, S, s), v.begin() + ThreadPool::home_begin(n, S, s + 1));
+  };
+  for (int s = 0; s < S; ++s) {
+    append_part(active, s);
+    append_part(idle, s);
+  }
 }
 
 /// A draw's working memory, kept per thread from one draw to the next (Pipeline::draw): the clip
@@ -170,35 +194,19 @@ template <class VP, class FP, class L, bool kDepth, bool kDump>
 void raster_tiles(const TriangleSetup<VaryingLayout<VP, FP>::K>& su,
                   const RasterShared<VaryingLayout<VP, FP>::K>& sh, const typename FP::Uniforms& fu,
                   ThreadPool* pool, DrawScratch<VaryingLayout<VP, FP>::K>& scratch, FrameStats& total) {
-  const auto& active = su.active_tiles();
-  // Jobs taken at the same time (consecutive indices) come from S different stretches of the
-  // tile list, so that the threads write far apart in the framebuffer (other tile rows, other
-  // pages). Measured: with tiles two apart in one row (the same pages), each of two threads ran
-  // about 25 % slower than alone; hardware prefetch across the tile seams is the likely cause.
-  // The image does not depend on the order.
-  const size_t S = static_cast<size_t>(std::max(1, pool ? pool->threads() : 1));
+  const int S = std::max(1, pool ? pool->threads() : 1);
   const size_t all = static_cast<size_t>(su.tiles_x()) * static_cast<size_t>(su.tiles_y());
   std::vector<uint32_t>& tiles = scratch.tiles;
-  tiles.clear();
-  tiles.reserve(sh.clear ? all : active.size());
-  append_interleaved(active, S, tiles);
-  const size_t shaded = tiles.size();
-  if (sh.clear) {  // then every tile no triangle touches, to be cleared only
-    std::vector<uint8_t>& is_active = scratch.is_active;
-    is_active.assign(all, 0);
-    for (uint32_t t : active) is_active[t] = 1;
-    std::vector<uint32_t>& idle = scratch.idle;
-    idle.clear();
-    for (size_t t = 0; t < all; ++t)
-      if (!is_active[t]) idle.push_back(static_cast<uint32_t>(t));
-    append_interleaved(idle, S, tiles);
-  }
+  std::vector<uint8_t>& is_active = scratch.is_active;
+  order_tiles(su.active_tiles(), sh.clear ? all : 0, S, is_active, scratch.idle, tiles);
   std::vector<FrameStats>& per = scratch.per;
-  per.assign(shaded, FrameStats{});
+  per.assign(tiles.size(), FrameStats{});
   auto job = [&](int j) {
     const uint32_t tile = tiles[static_cast<size_t>(j)];
-    if (sh.clear) clear_tile(sh, su.tiles_x(), tile);
-    if (static_cast<size_t>(j) >= shaded) return;
+    if (sh.clear) {
+      clear_tile(sh, su.tiles_x(), tile);
+      if (!is_active[tile]) return;
+    }
     const TextureCounters before = thread_texture_counters();
     TileRaster<VP, FP, L, kDepth, kDump> r(sh, fu, per[static_cast<size_t>(j)]);
     r.run_tile(tile);

@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
+#include <mutex>
+#include <thread>
 #include <string>
 #include <vector>
 
@@ -107,6 +110,62 @@ TEST(ThreadPool, RunsEveryJobExactlyOnce) {
       pool.parallel_for(n, [&](int i) { hits[static_cast<size_t>(i)].fetch_add(1); });
       for (int i = 0; i < n; ++i) ASSERT_EQ(hits[static_cast<size_t>(i)].load(), 1) << threads << " " << i;
     }
+  }
+}
+
+TEST(ThreadPool, HomeRangesSplitTheJobsInOrder) {
+  EXPECT_EQ(cgp::ThreadPool::home_begin(10, 3, 0), 0);
+  EXPECT_EQ(cgp::ThreadPool::home_begin(10, 3, 1), 3);
+  EXPECT_EQ(cgp::ThreadPool::home_begin(10, 3, 2), 6);
+  EXPECT_EQ(cgp::ThreadPool::home_begin(10, 3, 3), 10);
+  EXPECT_EQ(cgp::ThreadPool::home_begin(2, 4, 1), 0);  // more threads than jobs: empty ranges
+  EXPECT_EQ(cgp::ThreadPool::home_begin(2, 4, 2), 1);
+  EXPECT_EQ(cgp::ThreadPool::home_begin(0, 4, 4), 0);
+  for (int n : {0, 1, 7, 1024, 1031})
+    for (int T : {1, 2, 3, 16}) {
+      EXPECT_EQ(cgp::ThreadPool::home_begin(n, T, T), n);
+      for (int t = 0; t < T; ++t) {
+        const int len = cgp::ThreadPool::home_begin(n, T, t + 1) - cgp::ThreadPool::home_begin(n, T, t);
+        EXPECT_TRUE(len == n / T || len == n / T + 1) << n << " " << T << " " << t;
+      }
+    }
+}
+
+// Each thread runs its own range in ascending order; a thread whose range is done takes the others'
+// jobs from their ends. Here the caller's range is slow: the first of its jobs that the caller
+// runs waits (up to 10 s) until another thread has run one of the caller's jobs, which only
+// stealing can do. (With more threads than cores the others may take the whole range before the
+// caller starts: then it runs none of it.)
+TEST(ThreadPool, IdleThreadsTakeTheRemainingJobsOfABusyOne) {
+  for (int threads : {2, 3, 8}) {
+    cgp::ThreadPool pool(threads);
+    const int n = 40 * threads;
+    const int caller_end = cgp::ThreadPool::home_begin(n, threads, 1);
+    const std::thread::id caller = std::this_thread::get_id();
+    std::vector<std::atomic<int>> hits(static_cast<size_t>(n));
+    std::atomic<bool> stolen{false};
+    std::mutex m;
+    std::vector<int> caller_own;  // the caller's jobs of its own range, in the order it ran them
+    pool.parallel_for(n, [&](int i) {
+      hits[static_cast<size_t>(i)].fetch_add(1);
+      if (i >= caller_end) return;
+      if (std::this_thread::get_id() != caller) {
+        stolen = true;
+        return;
+      }
+      {
+        std::lock_guard<std::mutex> lock(m);
+        caller_own.push_back(i);
+        if (caller_own.size() > 1) return;  // waits once
+      }
+      const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+      while (!stolen && std::chrono::steady_clock::now() < until) std::this_thread::yield();
+    });
+    for (int i = 0; i < n; ++i) ASSERT_EQ(hits[static_cast<size_t>(i)].load(), 1) << threads << " " << i;
+    EXPECT_TRUE(stolen) << threads << " threads: no job of the busy caller's range was taken by another thread";
+    // The owner takes its range from the front: 0, 1, 2 … until the thieves, from the back, met it.
+    for (size_t k = 0; k < caller_own.size(); ++k) EXPECT_EQ(caller_own[k], static_cast<int>(k)) << threads;
+    EXPECT_LT(caller_own.size(), static_cast<size_t>(caller_end)) << threads;
   }
 }
 

@@ -171,24 +171,47 @@ TEST(Determinism, ADrawAfterALargerDrawEqualsTheSameDrawOnAFreshThread) {
   }
 }
 
-TEST(TileOrder, StretchesTakenInTurn) {
-  const auto order = [](uint32_t n, size_t S) {
-    std::vector<uint32_t> list(n), out{7u};  // out keeps what it had
-    for (uint32_t i = 0; i < n; ++i) list[i] = 100 + i;
-    cgp::detail::append_interleaved(list, S, out);
-    return out;
-  };
-  EXPECT_EQ(order(10, 2), (std::vector<uint32_t>{7, 100, 105, 101, 106, 102, 107, 103, 108, 104, 109}));
-  EXPECT_EQ(order(10, 3), (std::vector<uint32_t>{7, 100, 104, 108, 101, 105, 109, 102, 106, 103, 107}));
-  EXPECT_EQ(order(4, 1), (std::vector<uint32_t>{7, 100, 101, 102, 103}));
-  EXPECT_EQ(order(2, 5), (std::vector<uint32_t>{7, 100, 101}));
-  EXPECT_EQ(order(0, 4), (std::vector<uint32_t>{7}));
-  for (uint32_t n : {1u, 17u, 1024u, 1031u})
-    for (size_t S : {1u, 2u, 3u, 16u}) {
-      std::vector<uint32_t> o = order(n, S);
-      ASSERT_EQ(o.size(), n + 1u) << n << " " << S;
-      std::sort(o.begin() + 1, o.end());
-      for (uint32_t i = 0; i < n; ++i) ASSERT_EQ(o[i + 1], 100 + i) << "every entry once: " << n << " " << S;
+TEST(TileOrder, OnePartPerThreadEachItsTilesToShadeThenItsTilesToClear) {
+  std::vector<uint8_t> is_active;
+  std::vector<uint32_t> idle, out{7u};
+  const std::vector<uint32_t> active{1, 2, 5, 6, 9, 10};
+  cgp::detail::order_tiles(active, 0, 3, is_active, idle, out);  // no clear: the tiles to shade
+  EXPECT_EQ(out, active);
+  // 12 tiles, 6 to shade, 6 to clear, 2 threads: {1 2 5, 0 3 4} {6 9 10, 7 8 11}.
+  cgp::detail::order_tiles(active, 12, 2, is_active, idle, out);
+  EXPECT_EQ(out, (std::vector<uint32_t>{1, 2, 5, 0, 3, 4, 6, 9, 10, 7, 8, 11}));
+  for (uint32_t t = 0; t < 12; ++t)
+    EXPECT_EQ(is_active[t], std::count(active.begin(), active.end(), t)) << t;
+  cgp::detail::order_tiles(active, 12, 1, is_active, idle, out);  // inline: shade, then clear
+  EXPECT_EQ(out, (std::vector<uint32_t>{1, 2, 5, 6, 9, 10, 0, 3, 4, 7, 8, 11}));
+  std::mt19937 rng(5);
+  for (uint32_t all : {1u, 17u, 1024u, 1031u})
+    for (int S : {1, 2, 3, 16}) {
+      std::vector<uint32_t> act;
+      for (uint32_t t = 0; t < all; ++t)
+        if (rng() % 3 != 0) act.push_back(t);
+      cgp::detail::order_tiles(act, all, S, is_active, idle, out);
+      ASSERT_EQ(out.size(), all) << all << " " << S;
+      // Part s begins within one entry of thread s's home range, and every part holds its tiles to
+      // shade before its tiles to clear (each in row-major order).
+      size_t pos = 0;
+      for (int s = 0; s < S; ++s) {
+        const int home = cgp::ThreadPool::home_begin(static_cast<int>(all), S, s);
+        EXPECT_LE(std::abs(static_cast<int>(pos) - home), 1) << all << " " << S << " " << s;
+        const int na = cgp::ThreadPool::home_begin(static_cast<int>(act.size()), S, s + 1) -
+                       cgp::ThreadPool::home_begin(static_cast<int>(act.size()), S, s);
+        const int ni = cgp::ThreadPool::home_begin(static_cast<int>(idle.size()), S, s + 1) -
+                       cgp::ThreadPool::home_begin(static_cast<int>(idle.size()), S, s);
+        for (int k = 0; k < na + ni; ++k) {
+          ASSERT_EQ(is_active[out[pos + k]], k < na ? 1 : 0) << all << " " << S << " " << s << " " << k;
+          if (k > 0 && k != na) {
+            ASSERT_LT(out[pos + k - 1], out[pos + k]);
+          }
+        }
+        pos += static_cast<size_t>(na + ni);
+      }
+      std::sort(out.begin(), out.end());
+      for (uint32_t t = 0; t < all; ++t) ASSERT_EQ(out[t], t) << "every tile once: " << all << " " << S;
     }
 }
 
