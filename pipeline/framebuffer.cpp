@@ -104,34 +104,24 @@ constexpr uint64_t pack_range(uint32_t front, uint32_t back) { return uint64_t{b
 // Relaxed: the CAS on the one word is what makes each job taken once; the jobs' inputs were
 // published by the mutex that started the batch, and their results are published by the one
 // that ends it.
-int ThreadPool::take_front(int t) {
+int ThreadPool::take(int t, bool from_back) {
   std::atomic<uint64_t>& fb = ranges_[static_cast<size_t>(t)].fb;
   uint64_t v = fb.load(std::memory_order_relaxed);
   for (;;) {
     const auto front = static_cast<uint32_t>(v), back = static_cast<uint32_t>(v >> 32);
     if (front >= back) return -1;
-    if (fb.compare_exchange_weak(v, pack_range(front + 1, back), std::memory_order_relaxed)) return static_cast<int>(front);
-  }
-}
-
-int ThreadPool::take_back(int t) {
-  std::atomic<uint64_t>& fb = ranges_[static_cast<size_t>(t)].fb;
-  uint64_t v = fb.load(std::memory_order_relaxed);
-  for (;;) {
-    const auto front = static_cast<uint32_t>(v), back = static_cast<uint32_t>(v >> 32);
-    if (front >= back) return -1;
-    if (fb.compare_exchange_weak(v, pack_range(front, back - 1), std::memory_order_relaxed))
-      return static_cast<int>(back - 1);
+    const uint64_t rest = from_back ? pack_range(front, back - 1) : pack_range(front + 1, back);
+    if (fb.compare_exchange_weak(v, rest, std::memory_order_relaxed)) return static_cast<int>(from_back ? back - 1 : front);
   }
 }
 
 void ThreadPool::run_jobs(int t, JobFn fn, void* ctx) {
-  for (int i; (i = take_front(t)) >= 0;) fn(ctx, i);
+  for (int i; (i = take(t, false)) >= 0;) fn(ctx, i);
   // Then the others' remaining jobs, from their ends (the jobs their owners would reach last),
   // the next thread's first: until every range is empty.
   for (int k = 1; k < threads_; ++k) {
     const int victim = (t + k) % threads_;
-    for (int i; (i = take_back(victim)) >= 0;) fn(ctx, i);
+    for (int i; (i = take(victim, true)) >= 0;) fn(ctx, i);
   }
 }
 

@@ -239,8 +239,8 @@ class ThreadPool {
   struct alignas(64) Range {
     std::atomic<uint64_t> fb{0};
   };
-  int take_front(int t);
-  int take_back(int t);
+  /// The next job of thread t's range (its front; from_back: its last), or −1 when it is empty.
+  int take(int t, bool from_back);
   int threads_ = 0;
   std::vector<std::thread> workers_;
   std::unique_ptr<Range[]> ranges_;  // threads_ entries (none when inline)
