@@ -23,9 +23,9 @@
 #pragma once
 
 #include <atomic>
-#include <memory>
 #include <condition_variable>
 #include <cstdint>
+#include <memory>
 #include <mutex>
 #include <new>
 #include <span>
@@ -217,9 +217,9 @@ class ThreadPool {
   /// Jobs must not throw. Not reentrant: one parallel_for at a time per pool.
   ///
   /// Scheduling: thread t (0 = the caller, 1 … threads() − 1 the workers, the same threads from
-  /// call to call) owns the home range home_begin(count, t) … home_begin(count, t + 1) − 1 and
-  /// runs it in ascending order; a thread whose range is done takes the remaining jobs of the
-  /// others one at a time from their ends. So a caller that puts related jobs at related indices
+  /// call to call) owns the home range home_begin(count, threads(), t) … home_begin(count,
+  /// threads(), t + 1) − 1 and runs it in ascending order; a thread whose range is done takes
+  /// the remaining jobs of the others one at a time from their ends. So a caller that puts related jobs at related indices
   /// gets them on the same thread from one call to the next (the tiles of a frame: their
   /// framebuffer lines stay in that core's cache), and no thread waits while another has work.
   template <class F> void parallel_for(int count, F&& job);

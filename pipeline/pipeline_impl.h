@@ -140,7 +140,7 @@ void clear_tile(const RasterShared<K>& sh, int tiles_x, uint32_t tile) {
 /// framebuffer and depth lines are still in its core's caches from the frame before, and the
 /// threads write far apart (other tile rows, other pages). Measured on the 2-core development VM,
 /// wall at 2048²: with fixed parts each thread ran at its one-thread speed; with every job taken
-/// by whichever thread was free (so each tile on either core, by turns), about 10 % slower. The
+/// by whichever thread was free (so each tile on either core, by turns), 10–17 % slower. The
 /// image does not depend on the order.
 inline void order_tiles(const std::vector<uint32_t>& active, size_t all, int S, std::vector<uint8_t>& is_active,
                         std::vector<uint32_t>& idle, std::vector<uint32_t>& out) {
