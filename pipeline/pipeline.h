@@ -254,6 +254,12 @@ class ThreadPool {
 };
 int default_thread_count();  ///< std::thread::hardware_concurrency(), at least 1
 
+/// A draw with at least this many vertices runs its vertex program over the pool, in chunks of
+/// kVertexChunk vertices (each vertex's output has its own slot, so the result is the same for
+/// any thread count); a smaller one on the caller, where waking the pool would cost more.
+inline constexpr size_t kParallelVertexMin = 16384;
+inline constexpr size_t kVertexChunk = 4096;
+
 struct DrawOptions {
   ThreadPool* pool = nullptr;  ///< null: inline
   LaneMode lanes = LaneMode::Simd;

@@ -1,5 +1,6 @@
-// Pipeline<VP, FP>: the draw call (vertex stage, assembly, setup and binning on the caller's
-// thread; tiles in parallel), and explain(). Included from pipeline.h.
+// Pipeline<VP, FP>: the draw call (assembly, setup and binning on the caller's thread; the vertex
+// stage too, unless the draw has kParallelVertexMin vertices or more; tiles in parallel), and
+// explain(). Included from pipeline.h.
 //
 // Stage split, as in llvmpipe: setup.h turns primitives into per-tile bins (lp_setup/lp_scene),
 // raster.h consumes one tile's bin (lp_rast). Each draw completes before it returns.
@@ -173,7 +174,9 @@ inline void order_tiles(const std::vector<uint32_t>& active, size_t all, int S, 
 /// for its whole vertex stage, setup and binning.
 template <int K>
 struct DrawScratch {
-  std::vector<float> vdata;
+  /// Uninitialised when it grows (CacheAlignedAllocator): every element is written by the vertex
+  /// stage, and a large mesh's pages are then first touched by the threads that transform it.
+  std::vector<float, CacheAlignedAllocator<float>> vdata;
   SetupStorage<K> setup;
   std::vector<uint32_t> tiles, idle;
   std::vector<uint8_t> is_active;
@@ -257,11 +260,22 @@ void Pipeline<VP, FP>::draw(Framebuffer& fb, const RasterState& state, std::span
   static thread_local detail::DrawScratch<K> scratch;
   // Vertex fetch + vertex program (L = float, one vertex at a time): clip position + K varyings.
   auto t0 = std::chrono::steady_clock::now();
-  std::vector<float>& vdata = scratch.vdata;
+  auto& vdata = scratch.vdata;
   vdata.resize(vertices.size() * S);  // every element written below
-  for (size_t i = 0; i < vertices.size(); ++i) {
-    const auto out = VP::template main<float>(vertices[i], vu);
-    Layout::extract(out, &vdata[i * S], &vdata[i * S + 4]);
+  const auto transform = [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      const auto out = VP::template main<float>(vertices[i], vu);
+      Layout::extract(out, &vdata[i * S], &vdata[i * S + 4]);
+    }
+  };
+  if (options.pool && options.pool->threads() > 1 && vertices.size() >= kParallelVertexMin) {
+    const size_t chunks = (vertices.size() + kVertexChunk - 1) / kVertexChunk;
+    options.pool->parallel_for(static_cast<int>(chunks), [&](int c) {
+      const size_t begin = static_cast<size_t>(c) * kVertexChunk;
+      transform(begin, std::min(vertices.size(), begin + kVertexChunk));
+    });
+  } else {
+    transform(0, vertices.size());
   }
   st.ms_vertex = detail::ms_since(t0);
 
@@ -353,7 +367,8 @@ Explanation Pipeline<VP, FP>::explain(const RasterState& state, const Framebuffe
   const bool depth = state.depth_test && fb.format().depth;
   const std::string size = std::to_string(fb.width()) + "x" + std::to_string(fb.height());
   e.stages.push_back("vertex fetch");
-  e.stages.push_back("vertex program (1 vertex per call)");
+  e.stages.push_back("vertex program (1 vertex per call; over the pool from " + std::to_string(kParallelVertexMin) +
+                     " vertices)");
   e.stages.push_back(std::string("primitive assembly (") + detail::to_string(state.topology) + ")");
   if (state.cull != CullFace::None)
     e.stages.push_back(std::string("face culling (") + detail::to_string(state.cull) + ", front " +

@@ -119,10 +119,12 @@ class TriangleSetup {
   std::vector<SetupTri<K>>& tris() { return tris_; }
   const std::vector<SetupTri<K>>& tris() const { return tris_; }
 
-  /// Room for about `triangles` triangles before the first add (a hint, capped at 2^20: a
-  /// draw's setup never reallocates and copies its triangles mid-way in the common case).
+  /// Room for about `triangles` triangles before the first add (a hint, capped at 2^24), so that
+  /// a draw's setup does not reallocate and copy its triangles mid-way: for a mesh of 4.2 million
+  /// triangles, copying the growing arrays took a fifth of the draw, with the old cap of 2^20. Only
+  /// address space is reserved; the pages are touched as triangles are added.
   void reserve(size_t triangles) {
-    triangles = std::min<size_t>(triangles, size_t(1) << 20);
+    triangles = std::min<size_t>(triangles, size_t(1) << 24);
     tris_.reserve(triangles);
     pairs_.reserve(2 * triangles);
   }

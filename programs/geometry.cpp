@@ -103,6 +103,12 @@ Mesh make_room() {
 
 Mesh make_torus_patch(int rings, int sides, float ring_radius, float tube_radius) {
   Mesh m;
+  // Every array at its final size up front: a dense torus (millions of vertices) is not copied
+  // while it grows.
+  const size_t nv = (2 * static_cast<size_t>(sides) + 4) * static_cast<size_t>(rings);
+  m.parametric.reserve(nv), m.texcoords.reserve(nv), m.positions.reserve(nv), m.normals.reserve(nv);
+  m.tangents.reserve(nv);
+  m.indices.reserve(6 * (static_cast<size_t>(sides) + 1) * static_cast<size_t>(rings));
   const float cm = 1.0f / static_cast<float>(rings);  // m = 1.0f/columns
   const float rn = 1.0f / static_cast<float>(sides);  // n = 1.0f/rows
   const double pi2 = 6.28318530;
@@ -133,6 +139,9 @@ Mesh make_torus_patch(int rings, int sides, float ring_radius, float tube_radius
 
 Mesh make_uv_sphere(float radius, int slices, int stacks, float u_repeat, float v_repeat) {
   Mesh m;
+  const size_t nv = (static_cast<size_t>(stacks) + 1) * (static_cast<size_t>(slices) + 1);
+  m.positions.reserve(nv), m.normals.reserve(nv), m.texcoords.reserve(nv);
+  m.indices.reserve(6 * static_cast<size_t>(slices) * static_cast<size_t>(stacks));
   const double pi = 3.14159265358979323846;
   for (int j = 0; j <= stacks; ++j) {
     double lat = -pi / 2 + pi * j / stacks;

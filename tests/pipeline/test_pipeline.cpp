@@ -138,6 +138,39 @@ TEST(Determinism, SameImageForAnyThreadCount) {
   }
 }
 
+// A draw of at least kParallelVertexMin vertices runs its vertex program over the pool in chunks
+// (the last one short): the same image and counters as inline, for any thread count.
+TEST(Determinism, AVertexArrayTransformedOverThePoolGivesTheSameBits) {
+  const int tris = static_cast<int>(cgp::kParallelVertexMin / 3 + cgp::kVertexChunk);  // 5 chunks and a bit
+  const auto v = random_scene(tris, 17);
+  ASSERT_GE(v.size(), cgp::kParallelVertexMin);
+  ASSERT_NE(v.size() % cgp::kVertexChunk, 0u);
+  const auto draw = [&](int threads) {
+    cgp::Framebuffer fb(200, 160, {.depth = true, .float_color = true});
+    fb.clear({0.1f, 0.3f, 0.6f, 0.0f}, 1.0f);
+    RasterState st;
+    st.depth_test = true;
+    cgp::ThreadPool pool(threads);
+    cgp::FrameStats s;
+    cgp::DrawOptions o{threads ? &pool : nullptr, LaneMode::Simd, &s, nullptr};
+    cgp::Pipeline<testprog::PassVP, testprog::FancyFP>::draw(fb, st, v, {}, {}, {0.5f}, o);
+    return Result{fb.hash(), std::vector<float>(fb.rgba32f(), fb.rgba32f() + 200 * 160 * 4), s};
+  };
+  const Result ref = draw(0);
+  EXPECT_EQ(ref.stats.triangles_in, static_cast<uint64_t>(tris));
+  EXPECT_GT(ref.stats.fragments_passed_depth, 10000u);
+  for (int t : {2, 3, 8}) {
+    const Result r = draw(t);
+    EXPECT_EQ(r.hash, ref.hash) << t << " threads";
+    EXPECT_EQ(std::memcmp(r.f.data(), ref.f.data(), r.f.size() * sizeof(float)), 0) << t;
+    EXPECT_EQ(r.stats.triangles_in, ref.stats.triangles_in);
+    EXPECT_EQ(r.stats.triangles_clipped, ref.stats.triangles_clipped);
+    EXPECT_EQ(r.stats.triangles_outside, ref.stats.triangles_outside);
+    EXPECT_EQ(r.stats.quads, ref.stats.quads);
+    EXPECT_EQ(r.stats.fragments_passed_depth, ref.stats.fragments_passed_depth);
+  }
+}
+
 // A draw reuses its thread's working memory from the previous draw (DrawScratch): a small draw
 // after a large one, on one thread, must give what the same draw gives on a thread that never drew.
 TEST(Determinism, ADrawAfterALargerDrawEqualsTheSameDrawOnAFreshThread) {
