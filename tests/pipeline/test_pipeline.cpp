@@ -141,7 +141,7 @@ TEST(Determinism, SameImageForAnyThreadCount) {
 // A draw of at least kParallelVertexMin vertices runs its vertex program over the pool in chunks
 // (the last one short): the same image and counters as inline, for any thread count.
 TEST(Determinism, AVertexArrayTransformedOverThePoolGivesTheSameBits) {
-  const int tris = static_cast<int>(cgp::kParallelVertexMin / 3 + cgp::kVertexChunk);  // 5 chunks and a bit
+  const int tris = static_cast<int>(cgp::kParallelVertexMin / 3 + cgp::kVertexChunk);  // 28671 vertices: 7 chunks
   const auto v = random_scene(tris, 17);
   ASSERT_GE(v.size(), cgp::kParallelVertexMin);
   ASSERT_NE(v.size() % cgp::kVertexChunk, 0u);
