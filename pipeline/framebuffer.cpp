@@ -7,7 +7,22 @@
 
 #include "pipeline.h"
 
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 namespace cgp {
+
+void detail::advise_huge_pages(void* p, size_t bytes) noexcept {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  // p is kHugePageBytes aligned; only whole huge pages can be huge.
+  const size_t whole = bytes & ~(kHugePageBytes - 1);
+  if (whole) (void)madvise(p, whole, MADV_HUGEPAGE);
+#else
+  (void)p;
+  (void)bytes;
+#endif
+}
 
 // ---- Framebuffer -------------------------------------------------------------------------------
 Framebuffer::Framebuffer(int width, int height, FramebufferFormat format)

@@ -74,10 +74,21 @@ struct FramebufferFormat {
 };
 
 namespace detail {
-/// Cache-line-aligned storage for the framebuffer planes. With the plane 64-byte aligned, a
-/// 64-pixel tile row owns whole cache lines (for widths that are multiples of 16), so threads
-/// rendering neighbouring tiles never write the same line (malloc's large blocks are only
-/// 16-byte aligned, which made every tile row share two lines with its neighbours).
+/// Blocks of this size or more are aligned to it and offered to the kernel as transparent huge
+/// pages (advise_huge_pages).
+inline constexpr size_t kHugePageBytes = size_t(2) << 20;
+/// madvise(MADV_HUGEPAGE) on Linux, nothing elsewhere; a refusal (THP off, or no such call) only
+/// leaves the block on small pages. Defined in framebuffer.cpp.
+void advise_huge_pages(void* p, size_t bytes) noexcept;
+
+/// Cache-line-aligned storage for the framebuffer planes and a draw's large arrays. With the
+/// plane 64-byte aligned, a 64-pixel tile row owns whole cache lines (for widths that are
+/// multiples of 16), so threads rendering neighbouring tiles never write the same line (malloc's
+/// large blocks are only 16-byte aligned, which made every tile row share two lines with its
+/// neighbours). Blocks of 2 MiB or more are 2 MiB aligned and advised as huge pages: a 64x64 tile
+/// of a 2048-wide plane then spans 1–2 pages instead of 64, and first touching a 1 GB array of
+/// set-up triangles takes 512 page faults instead of 262144 (a quarter of a 4-million-triangle
+/// draw's time on the development VM went to page faults).
 template <class T>
 struct CacheAlignedAllocator {
   using value_type = T;
@@ -85,8 +96,16 @@ struct CacheAlignedAllocator {
   CacheAlignedAllocator() = default;
   template <class U>
   CacheAlignedAllocator(const CacheAlignedAllocator<U>&) noexcept {}  // NOLINT: rebinding
-  T* allocate(size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), kAlign)); }
-  void deallocate(T* p, size_t) noexcept { ::operator delete(p, kAlign); }
+  static std::align_val_t alignment(size_t n) {
+    return n >= kHugePageBytes / sizeof(T) ? std::align_val_t{kHugePageBytes} : kAlign;
+  }
+  T* allocate(size_t n) {
+    if (n > static_cast<size_t>(-1) / sizeof(T)) throw std::bad_array_new_length();
+    void* p = ::operator new(n * sizeof(T), alignment(n));
+    if (alignment(n) != kAlign) advise_huge_pages(p, n * sizeof(T));
+    return static_cast<T*>(p);
+  }
+  void deallocate(T* p, size_t n) noexcept { ::operator delete(p, alignment(n)); }
   /// Elements are left uninitialised: a new plane is never read before a clear has written it
   /// (Framebuffer's constructor records one), and leaving it untouched saves a pass over memory
   /// and lets the pages be first touched by the threads that render them.

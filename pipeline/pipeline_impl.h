@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <time.h>
 #include <vector>
@@ -143,7 +144,7 @@ void clear_tile(const RasterShared<K>& sh, int tiles_x, uint32_t tile) {
 /// wall at 2048²: with fixed parts each thread ran at its one-thread speed; with every job taken
 /// by whichever thread was free (so each tile on either core, by turns), 10–17 % slower. The
 /// image does not depend on the order.
-inline void order_tiles(const std::vector<uint32_t>& active, size_t all, int S, std::vector<uint8_t>& is_active,
+inline void order_tiles(std::span<const uint32_t> active, size_t all, int S, std::vector<uint8_t>& is_active,
                         std::vector<uint32_t>& idle, std::vector<uint32_t>& out) {
   out.clear();
   if (all == 0) {
@@ -156,7 +157,7 @@ inline void order_tiles(const std::vector<uint32_t>& active, size_t all, int S, 
   idle.clear();
   for (size_t t = 0; t < all; ++t)
     if (!is_active[t]) idle.push_back(static_cast<uint32_t>(t));
-  const auto append_part = [&](const std::vector<uint32_t>& v, int s) {
+  const auto append_part = [&](std::span<const uint32_t> v, int s) {
     const int n = static_cast<int>(v.size());
     out.insert(out.end(), v.begin() + ThreadPool::home_begin(n, S, s), v.begin() + ThreadPool::home_begin(n, S, s + 1));
   };

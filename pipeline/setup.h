@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "clip.h"
@@ -58,9 +59,13 @@ struct BinPair {
 /// allocating, and page-faulting, the same amount again.
 template <int K>
 struct SetupStorage {
-  std::vector<SetupTri<K>> tris;
-  std::vector<BinPair> pairs;
-  std::vector<uint32_t> tile_start, bins, active_tiles, fill;
+  /// CacheAlignedAllocator: the large arrays on huge pages; bins is resized uninitialised (every
+  /// slot is written by bin()).
+  template <class T>
+  using Vec = std::vector<T, CacheAlignedAllocator<T>>;
+  Vec<SetupTri<K>> tris;
+  Vec<BinPair> pairs;
+  Vec<uint32_t> tile_start, bins, active_tiles, fill;
   size_t capacity_bytes() const {
     return tris.capacity() * sizeof(SetupTri<K>) + pairs.capacity() * sizeof(BinPair) +
            (tile_start.capacity() + bins.capacity() + active_tiles.capacity() + fill.capacity()) * sizeof(uint32_t);
@@ -116,8 +121,8 @@ class TriangleSetup {
   float zhi() const { return zhi_; }
   int tiles_x() const { return tiles_x_; }
   int tiles_y() const { return tiles_y_; }
-  std::vector<SetupTri<K>>& tris() { return tris_; }
-  const std::vector<SetupTri<K>>& tris() const { return tris_; }
+  typename SetupStorage<K>::template Vec<SetupTri<K>>& tris() { return tris_; }
+  const typename SetupStorage<K>::template Vec<SetupTri<K>>& tris() const { return tris_; }
 
   /// Room for about `triangles` triangles before the first add (a hint, capped at 2^24), so that
   /// a draw's setup does not reallocate and copy its triangles mid-way: for a mesh of 4.2 million
@@ -215,7 +220,7 @@ class TriangleSetup {
       if (tile_start_[i + 1] > tile_start_[i]) active_tiles_.push_back(static_cast<uint32_t>(i));
   }
 
-  const std::vector<uint32_t>& active_tiles() const { return active_tiles_; }
+  std::span<const uint32_t> active_tiles() const { return active_tiles_; }
   /// The triangles binned into `tile`, in submission order.
   const uint32_t* bin_begin(uint32_t tile) const { return bins_.data() + tile_start_[tile]; }
   const uint32_t* bin_end(uint32_t tile) const { return bins_.data() + tile_start_[tile + 1]; }
@@ -327,12 +332,14 @@ class TriangleSetup {
   Scissor scissor_;
   ClipPlanes planes_{};
   int tiles_x_, tiles_y_;
-  std::vector<SetupTri<K>>& tris_;
-  std::vector<BinPair>& pairs_;
-  std::vector<uint32_t>& tile_start_;
-  std::vector<uint32_t>& bins_;
-  std::vector<uint32_t>& active_tiles_;
-  std::vector<uint32_t>& fill_;
+  template <class T>
+  using Vec = typename SetupStorage<K>::template Vec<T>;
+  Vec<SetupTri<K>>& tris_;
+  Vec<BinPair>& pairs_;
+  Vec<uint32_t>& tile_start_;
+  Vec<uint32_t>& bins_;
+  Vec<uint32_t>& active_tiles_;
+  Vec<uint32_t>& fill_;
 };
 
 }  // namespace cgp::detail

@@ -2,6 +2,9 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdint>
+#include <fstream>
+#include <sstream>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -97,6 +100,53 @@ TEST(Framebuffer, RecordedClearEqualsAClearWrittenAtOnce) {
   EXPECT_EQ(b.rgba8()[0], 255);
   EXPECT_EQ(b.depth()[W * H - 1], 0.0f);
   EXPECT_EQ(a.hash(), b.hash());
+}
+
+namespace {
+/// The VmFlags line of the mapping of /proc/self/smaps that holds `p` ("" when not found).
+std::string vm_flags_of(const void* p) {
+  std::ifstream f("/proc/self/smaps");
+  const auto a = reinterpret_cast<uintptr_t>(p);
+  bool inside = false;
+  for (std::string line; std::getline(f, line);) {
+    uintptr_t lo = 0, hi = 0;
+    char dash = 0;
+    std::istringstream head(line);
+    if (head >> std::hex >> lo >> dash >> hi && dash == '-') inside = lo <= a && a < hi;
+    else if (inside && line.rfind("VmFlags:", 0) == 0) return line;
+  }
+  return "";
+}
+/// The kernel offers transparent huge pages to a madvise(MADV_HUGEPAGE) call.
+bool thp_available() {
+  std::ifstream f("/sys/kernel/mm/transparent_hugepage/enabled");
+  std::string s;
+  std::getline(f, s);
+  return !s.empty() && s.find("[never]") == std::string::npos;
+}
+}  // namespace
+
+TEST(Framebuffer, LargePlanesAreOnHugePagesSmallBlocksCacheAligned) {
+  // A 2048x2048 plane (16 MiB) is 2 MiB aligned and advised as huge pages; a small block is
+  // 64-byte aligned (whole cache lines) and left alone.
+  std::vector<float, cgp::detail::CacheAlignedAllocator<float>> big(size_t(2048) * 2048);
+  std::vector<float, cgp::detail::CacheAlignedAllocator<float>> small(1000);
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(big.data()) % cgp::detail::kHugePageBytes, 0u);
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(small.data()) % 64, 0u);
+  // Just below the threshold: cache-line aligned, no huge-page alignment asked for.
+  EXPECT_EQ(cgp::detail::CacheAlignedAllocator<float>::alignment(cgp::detail::kHugePageBytes / 4 - 1),
+            std::align_val_t{64});
+  EXPECT_EQ(cgp::detail::CacheAlignedAllocator<float>::alignment(cgp::detail::kHugePageBytes / 4),
+            std::align_val_t{cgp::detail::kHugePageBytes});
+  const std::string flags = vm_flags_of(big.data());
+  ASSERT_FALSE(flags.empty()) << "no mapping in /proc/self/smaps holds the plane";
+  if (thp_available()) {  // "hg" in VmFlags: advised MADV_HUGEPAGE
+    EXPECT_NE(flags.find(" hg"), std::string::npos) << flags;
+  }
+  // A framebuffer's planes come from the same allocator.
+  cgp::Framebuffer fb(2048, 2048, {.depth = true});
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(fb.rgba8()) % cgp::detail::kHugePageBytes, 0u);
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(fb.depth()) % cgp::detail::kHugePageBytes, 0u);
 }
 
 TEST(ThreadPool, RunsEveryJobExactlyOnce) {
