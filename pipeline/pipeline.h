@@ -278,6 +278,12 @@ int default_thread_count();  ///< std::thread::hardware_concurrency(), at least 
 /// any thread count); a smaller one on the caller, where waking the pool would cost more.
 inline constexpr size_t kParallelVertexMin = 16384;
 inline constexpr size_t kVertexChunk = 4096;
+/// A draw of at least this many triangles (counted before clipping) is set up and binned over
+/// the pool: its triangles in consecutive parts of at least kSetupPartMin (at most 4 per thread),
+/// each part clipped, set up and binned on its own, then merged so that every tile lists its
+/// triangles in submission order, as a draw set up on the caller does.
+inline constexpr size_t kParallelSetupMin = 16384;
+inline constexpr size_t kSetupPartMin = 4096;
 
 struct DrawOptions {
   ThreadPool* pool = nullptr;  ///< null: inline

@@ -179,15 +179,22 @@ struct DrawScratch {
   /// stage, and a large mesh's pages are then first touched by the threads that transform it.
   std::vector<float, CacheAlignedAllocator<float>> vdata;
   SetupStorage<K> setup;
+  /// A draw set up over the pool: its assembled triangles (three vertex numbers each) and its
+  /// parts' setup arrays.
+  std::vector<uint32_t, CacheAlignedAllocator<uint32_t>> triples;
+  std::vector<SetupStorage<K>> parts;
+  std::vector<FrameStats> part_stats;
   std::vector<uint32_t> tiles, idle;
   std::vector<uint8_t> is_active;
   std::vector<FrameStats> per;
   /// Kept after a draw up to this much; a larger draw's memory is given back.
   static constexpr size_t kKeepBytes = size_t(64) << 20;
   size_t capacity_bytes() const {
-    return vdata.capacity() * sizeof(float) + setup.capacity_bytes() +
-           (tiles.capacity() + idle.capacity()) * sizeof(uint32_t) + is_active.capacity() +
-           per.capacity() * sizeof(FrameStats);
+    size_t parts_bytes = 0;
+    for (const auto& p : parts) parts_bytes += p.capacity_bytes();
+    return vdata.capacity() * sizeof(float) + setup.capacity_bytes() + triples.capacity() * sizeof(uint32_t) +
+           parts_bytes + (tiles.capacity() + idle.capacity()) * sizeof(uint32_t) + is_active.capacity() +
+           (per.capacity() + part_stats.capacity()) * sizeof(FrameStats);
   }
   void trim() {
     if (capacity_bytes() > kKeepBytes) *this = DrawScratch{};
@@ -284,19 +291,56 @@ void Pipeline<VP, FP>::draw(Framebuffer& fb, const RasterState& state, std::span
   t0 = std::chrono::steady_clock::now();
   detail::TriangleSetup<K> su(fb, state, scratch.setup);
   const size_t nv = vertices.size();
-  {
-    const size_t elements = indices.empty() ? nv : indices.size();  // triangles before clipping:
-    su.reserve(state.topology == Topology::Triangles ? elements / 3 : elements);  // n/3, else <= n
+  const size_t elements = indices.empty() ? nv : indices.size();  // triangles before clipping:
+  const size_t triangles = state.topology == Topology::Triangles ? elements / 3 : elements;  // n/3, else <= n
+  const int threads = options.pool ? options.pool->threads() : 1;
+  // A draw set up over the pool: its parts, which hold the triangles the bins point to.
+  std::vector<detail::TriangleSetup<K>> parts;
+  if (threads > 1 && triangles >= kParallelSetupMin) {
+    // Assembly on the caller (the vertex numbers of each triangle, bad indices counted here),
+    // then consecutive parts set up and collected over the pool, then merged in part order.
+    auto& tri = scratch.triples;
+    tri.clear();
+    tri.reserve(3 * std::min<size_t>(triangles, size_t(1) << 24));
+    detail::assemble(state.topology, nv, indices, [&](uint32_t a, uint32_t b, uint32_t c) {
+      if (a >= nv || b >= nv || c >= nv) {
+        ++st.triangles_in;
+        ++st.triangles_bad_index;
+        return;
+      }
+      tri.insert(tri.end(), {a, b, c});
+    });
+    const size_t n = tri.size() / 3;
+    const size_t np = std::clamp<size_t>(n / kSetupPartMin, 1, 4 * static_cast<size_t>(threads));
+    if (scratch.parts.size() < np) scratch.parts.resize(np);
+    // By reference: `scratch` named inside the job would be the pool thread's own.
+    std::vector<FrameStats>& part_stats = scratch.part_stats;
+    part_stats.assign(np, FrameStats{});
+    parts.reserve(np);
+    for (size_t p = 0; p < np; ++p) parts.emplace_back(fb, state, scratch.parts[p]);
+    options.pool->parallel_for(static_cast<int>(np), [&](int p) {
+      const size_t begin = n * static_cast<size_t>(p) / np, end = n * (static_cast<size_t>(p) + 1) / np;
+      detail::TriangleSetup<K>& part = parts[static_cast<size_t>(p)];
+      FrameStats& ps = part_stats[static_cast<size_t>(p)];
+      part.reserve(end - begin);
+      for (size_t i = begin; i < end; ++i)
+        part.add(&vdata[tri[3 * i] * S], &vdata[tri[3 * i + 1] * S], &vdata[tri[3 * i + 2] * S], ps);
+      part.collect(ps);
+    });
+    for (const FrameStats& ps : part_stats) st += ps;
+    su.bin_parts(parts, *options.pool);
+  } else {
+    su.reserve(triangles);
+    detail::assemble(state.topology, nv, indices, [&](uint32_t a, uint32_t b, uint32_t c) {
+      if (a >= nv || b >= nv || c >= nv) {
+        ++st.triangles_in;
+        ++st.triangles_bad_index;
+        return;
+      }
+      su.add(&vdata[a * S], &vdata[b * S], &vdata[c * S], st);
+    });
+    su.bin(st);
   }
-  detail::assemble(state.topology, nv, indices, [&](uint32_t a, uint32_t b, uint32_t c) {
-    if (a >= nv || b >= nv || c >= nv) {
-      ++st.triangles_in;
-      ++st.triangles_bad_index;
-      return;
-    }
-    su.add(&vdata[a * S], &vdata[b * S], &vdata[c * S], st);
-  });
-  su.bin(st);
   st.ms_setup_bin = detail::ms_since(t0);
 
   // Tiles in parallel.
@@ -377,7 +421,8 @@ Explanation Pipeline<VP, FP>::explain(const RasterState& state, const Framebuffe
   e.stages.push_back("clipping (near, far, guard band +-16384 px)");
   e.stages.push_back("perspective divide and viewport");
   e.stages.push_back("fixed-point setup (8 sub-pixel bits, top-left fill rule)");
-  e.stages.push_back("binning (64x64 tiles)");
+  e.stages.push_back("binning (64x64 tiles; clipping, setup and binning over the pool from " +
+                     std::to_string(kParallelSetupMin) + " triangles)");
   e.stages.push_back("rasterization (16x16 and 4x4 blocks, 2x2 quads)");
   if (depth)
     e.stages.push_back(std::string("early depth test (") + detail::to_string(state.depth_func) +

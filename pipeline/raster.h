@@ -201,8 +201,8 @@ class TileRaster {
     const int ty = static_cast<int>(tile / static_cast<uint32_t>(su.tiles_x()));
     const int TX0 = std::max(tx * kTileSize, sc.x0), TX1 = std::min(tx * kTileSize + kTileSize, sc.x1) - 1;
     const int TY0 = std::max(ty * kTileSize, sc.y0), TY1 = std::min(ty * kTileSize + kTileSize, sc.y1) - 1;
-    for (const uint32_t* it = su.bin_begin(tile); it != su.bin_end(tile); ++it) {
-      t_ = &su.tris()[*it];
+    for (const Tri* const* it = su.bin_begin(tile); it != su.bin_end(tile); ++it) {
+      t_ = *it;
       const Tri& t = *t_;
       rx0_ = std::max(t.x0, TX0);
       rx1_ = std::min(t.x1, TX1);

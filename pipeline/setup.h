@@ -24,6 +24,7 @@
 
 #include "clip.h"
 #include "pipeline.h"
+#include "thread_pool.h"
 
 namespace cgp::detail {
 
@@ -65,10 +66,12 @@ struct SetupStorage {
   using Vec = std::vector<T, CacheAlignedAllocator<T>>;
   Vec<SetupTri<K>> tris;
   Vec<BinPair> pairs;
-  Vec<uint32_t> tile_start, bins, active_tiles, fill;
+  Vec<const SetupTri<K>*> bins;
+  Vec<uint32_t> tile_start, active_tiles, fill;
   size_t capacity_bytes() const {
     return tris.capacity() * sizeof(SetupTri<K>) + pairs.capacity() * sizeof(BinPair) +
-           (tile_start.capacity() + bins.capacity() + active_tiles.capacity() + fill.capacity()) * sizeof(uint32_t);
+           bins.capacity() * sizeof(const SetupTri<K>*) +
+           (tile_start.capacity() + active_tiles.capacity() + fill.capacity()) * sizeof(uint32_t);
   }
 };
 
@@ -190,10 +193,24 @@ class TriangleSetup {
   }
 
   /// Bin every set-up triangle into the tiles its bounding box touches (rejecting tiles that lie
-  /// wholly outside one edge). Produces, per tile, the triangle indices in submission order.
+  /// wholly outside one edge). Produces, per tile, the triangles in submission order.
   void bin(FrameStats& st) {
-    const int ntiles = tiles_x_ * tiles_y_;
-    tile_start_.assign(static_cast<size_t>(ntiles) + 1, 0);
+    collect(st);
+    const size_t ntiles = static_cast<size_t>(tiles_x_) * static_cast<size_t>(tiles_y_);
+    tile_start_.assign(ntiles + 1, 0);
+    for (size_t i = 0; i < ntiles; ++i) tile_start_[i + 1] = tile_start_[i] + fill_[i];
+    bins_.resize(pairs_.size());  // every slot written below
+    std::copy(tile_start_.begin(), tile_start_.end() - 1, fill_.begin());
+    for (const auto& p : pairs_) bins_[fill_[p.tile]++] = &tris_[p.tri];  // stable: submission order
+    list_active_tiles();
+  }
+
+  /// The first half of binning, for one part of a draw set up on its own (a chunk of its
+  /// triangles, see bin_parts): the (tile, triangle) pairs in submission order, and per tile the
+  /// number of pairs in fill_.
+  void collect(FrameStats& st) {
+    const size_t ntiles = static_cast<size_t>(tiles_x_) * static_cast<size_t>(tiles_y_);
+    fill_.assign(ntiles, 0);
     pairs_.clear();
     for (uint32_t t = 0; t < tris_.size(); ++t) {
       const SetupTri<K>& tr = tris_[t];
@@ -208,25 +225,49 @@ class TriangleSetup {
           }
           const uint32_t tile = static_cast<uint32_t>(ty * tiles_x_ + tx);
           pairs_.push_back({tile, t});
-          ++tile_start_[tile + 1];
+          ++fill_[tile];
         }
     }
-    for (int i = 0; i < ntiles; ++i) tile_start_[i + 1] += tile_start_[i];
-    bins_.resize(pairs_.size());
-    fill_.assign(tile_start_.begin(), tile_start_.end() - 1);
-    for (const auto& p : pairs_) bins_[fill_[p.tile]++] = p.tri;  // stable: submission order
-    active_tiles_.clear();
-    for (int i = 0; i < ntiles; ++i)
-      if (tile_start_[i + 1] > tile_start_[i]) active_tiles_.push_back(static_cast<uint32_t>(i));
+  }
+
+  /// Bins the triangles of `parts` (consecutive chunks of this draw's triangles, each set up and
+  /// collect()ed on its own, with the same framebuffer and state) into this setup's bins: per
+  /// tile, part 0's triangles first, each part's in its order, so the bins are exactly those
+  /// bin() gives for the same triangles added here one by one. The bins point into the parts'
+  /// triangles, which must outlive this setup's use. The parts are scattered in parallel.
+  void bin_parts(std::span<TriangleSetup<K>> parts, ThreadPool& pool) {
+    const size_t ntiles = static_cast<size_t>(tiles_x_) * static_cast<size_t>(tiles_y_);
+    tile_start_.assign(ntiles + 1, 0);
+    for (size_t i = 0; i < ntiles; ++i) {  // part p's first slot in tile i: the parts before it
+      uint32_t at = tile_start_[i];
+      for (TriangleSetup<K>& part : parts) {
+        const uint32_t n = part.fill_[i];
+        part.fill_[i] = at;
+        at += n;
+      }
+      tile_start_[i + 1] = at;
+    }
+    bins_.resize(tile_start_[ntiles]);  // every slot written below
+    pool.parallel_for(static_cast<int>(parts.size()), [&](int p) {
+      TriangleSetup<K>& part = parts[static_cast<size_t>(p)];
+      for (const auto& pr : part.pairs_) bins_[part.fill_[pr.tile]++] = &part.tris_[pr.tri];
+    });
+    list_active_tiles();
   }
 
   std::span<const uint32_t> active_tiles() const { return active_tiles_; }
   /// The triangles binned into `tile`, in submission order.
-  const uint32_t* bin_begin(uint32_t tile) const { return bins_.data() + tile_start_[tile]; }
-  const uint32_t* bin_end(uint32_t tile) const { return bins_.data() + tile_start_[tile + 1]; }
+  const SetupTri<K>* const* bin_begin(uint32_t tile) const { return bins_.data() + tile_start_[tile]; }
+  const SetupTri<K>* const* bin_end(uint32_t tile) const { return bins_.data() + tile_start_[tile + 1]; }
 
  private:
   enum class Result { Ok, Culled, Degenerate, Empty };
+
+  void list_active_tiles() {
+    active_tiles_.clear();
+    for (size_t i = 0; i + 1 < tile_start_.size(); ++i)
+      if (tile_start_[i + 1] > tile_start_[i]) active_tiles_.push_back(static_cast<uint32_t>(i));
+  }
 
   static bool tile_rejected(const SetupTri<K>& tr, int tx, int ty) {
     const int64_t x = static_cast<int64_t>(tx) << kTileShift, y = static_cast<int64_t>(ty) << kTileShift;
@@ -337,7 +378,7 @@ class TriangleSetup {
   Vec<SetupTri<K>>& tris_;
   Vec<BinPair>& pairs_;
   Vec<uint32_t>& tile_start_;
-  Vec<uint32_t>& bins_;
+  Vec<const SetupTri<K>*>& bins_;
   Vec<uint32_t>& active_tiles_;
   Vec<uint32_t>& fill_;
 };

@@ -171,6 +171,90 @@ TEST(Determinism, AVertexArrayTransformedOverThePoolGivesTheSameBits) {
   }
 }
 
+// A draw of at least kParallelSetupMin triangles is clipped, set up and binned over the pool in
+// parts, then merged: the same image, depth and counters as the caller's setup, for any thread
+// count. The triangles include every kind setup sorts out (culled back faces, clipped ones across
+// the near plane and w = 0, ones wholly outside, degenerate ones, bad indices) and, every 7th,
+// a repeat of the one before at the same depth in another colour, which with LEQUAL must land
+// after it: a tile listing two triangles out of submission order shows.
+TEST(Determinism, ASetupOverThePoolGivesTheSameBitsAsTheCallers) {
+  const int tris = static_cast<int>(cgp::kParallelSetupMin + 3 * cgp::kSetupPartMin + 123);
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<float> u(-1.2f, 1.2f), uw(0.5f, 3.0f), ua(-1.0f, 1.0f), uz(-0.9f, 0.9f);
+  std::vector<Vertex> v;
+  std::vector<uint32_t> idx;
+  for (int i = 0; i < tris; ++i) {
+    const auto first = static_cast<uint32_t>(v.size());
+    if (i % 7 == 6) {  // the previous triangle again, in another colour
+      for (int k = 0; k < 3; ++k) {
+        Vertex c = v[first - 3 + static_cast<uint32_t>(k)];  // every triangle has 3 vertices of its own
+        c.a0 = F4(ua(rng), ua(rng), ua(rng), 1.0f);
+        v.push_back(c);
+      }
+    } else {
+      const float cx = u(rng), cy = u(rng), r = 0.02f + 0.15f * std::fabs(ua(rng));
+      for (int k = 0; k < 3; ++k) {
+        float w = uw(rng), z = uz(rng) * w;
+        if (i % 11 == 3 && k == 0) z = -1.5f * w;  // in front of the near plane: clipped
+        if (i % 13 == 5 && k == 1) w = -0.5f;      // behind the eye: clipped at w = 0
+        if (i % 17 == 9) z = 2.0f * w;             // wholly beyond the far plane
+        v.push_back(testprog::vtx((cx + r * ua(rng)) * w, (cy + r * ua(rng)) * w, z, w,
+                                  F4(ua(rng), ua(rng), ua(rng), ua(rng)), F4(ua(rng), ua(rng), ua(rng), 0.0f)));
+      }
+      if (i % 19 == 4) v.back() = v[first];  // two equal vertices: degenerate
+    }
+    idx.insert(idx.end(), {first, first + 1, first + 2});
+    if (i % 101 == 50) idx.back() = 0x7FFFFFFFu;  // past the vertex array
+  }
+  ASSERT_GE(idx.size() / 3, cgp::kParallelSetupMin);
+  const int W = 320, H = 200;
+  struct Out {
+    Result r;
+    std::vector<float> depth;
+  };
+  const auto draw = [&](int threads) {
+    cgp::Framebuffer fb(W, H, {.depth = true, .float_color = true});
+    fb.clear({0.1f, 0.3f, 0.6f, 0.0f}, 1.0f);
+    RasterState st;
+    st.depth_test = true;
+    st.depth_func = cgp::CompareFunc::LEqual;
+    st.cull = cgp::CullFace::Back;
+    cgp::ThreadPool pool(threads);
+    cgp::FrameStats s;
+    cgp::DrawOptions o{threads ? &pool : nullptr, LaneMode::Simd, &s, nullptr};
+    cgp::Pipeline<testprog::PassVP, testprog::FancyFP>::draw(fb, st, v, idx, {}, {0.5f}, o);
+    return Out{Result{fb.hash(), std::vector<float>(fb.rgba32f(), fb.rgba32f() + W * H * 4), s},
+               std::vector<float>(fb.depth(), fb.depth() + W * H)};
+  };
+  const Out ref = draw(0);
+  const cgp::FrameStats& a = ref.r.stats;
+  EXPECT_EQ(a.triangles_in, static_cast<uint64_t>(tris));
+  EXPECT_GT(a.triangles_culled, static_cast<uint64_t>(tris) / 4);
+  EXPECT_GT(a.triangles_clipped, static_cast<uint64_t>(tris) / 20);
+  EXPECT_GT(a.triangles_outside, static_cast<uint64_t>(tris) / 40);
+  EXPECT_GT(a.triangles_degenerate, static_cast<uint64_t>(tris) / 40);
+  EXPECT_GT(a.triangles_bad_index, 100u);
+  EXPECT_GT(a.fragments_passed_depth, 20000u);
+  for (int t : {1, 2, 3, 8}) {
+    const Out o = draw(t);
+    const cgp::FrameStats& b = o.r.stats;
+    EXPECT_EQ(o.r.hash, ref.r.hash) << t << " threads";
+    EXPECT_EQ(std::memcmp(o.r.f.data(), ref.r.f.data(), o.r.f.size() * sizeof(float)), 0) << t;
+    EXPECT_EQ(std::memcmp(o.depth.data(), ref.depth.data(), o.depth.size() * sizeof(float)), 0) << t;
+    EXPECT_EQ(b.triangles_in, a.triangles_in) << t;
+    EXPECT_EQ(b.triangles_culled, a.triangles_culled) << t;
+    EXPECT_EQ(b.triangles_clipped, a.triangles_clipped) << t;
+    EXPECT_EQ(b.triangles_outside, a.triangles_outside) << t;
+    EXPECT_EQ(b.triangles_degenerate, a.triangles_degenerate) << t;
+    EXPECT_EQ(b.triangles_bad_index, a.triangles_bad_index) << t;
+    EXPECT_EQ(b.tiles_empty, a.tiles_empty) << t;
+    EXPECT_EQ(b.tiles_partial, a.tiles_partial) << t;
+    EXPECT_EQ(b.blocks4_partial, a.blocks4_partial) << t;
+    EXPECT_EQ(b.quads, a.quads) << t;
+    EXPECT_EQ(b.fragments_passed_depth, a.fragments_passed_depth) << t;
+  }
+}
+
 // A draw reuses its thread's working memory from the previous draw (DrawScratch): a small draw
 // after a large one, on one thread, must give what the same draw gives on a thread that never drew.
 TEST(Determinism, ADrawAfterALargerDrawEqualsTheSameDrawOnAFreshThread) {
