@@ -1,6 +1,7 @@
-// Pipeline<VP, FP>: the draw call (assembly, setup and binning on the caller's thread; the vertex
-// stage too, unless the draw has kParallelVertexMin vertices or more; tiles in parallel), and
-// explain(). Included from pipeline.h.
+// Pipeline<VP, FP>: the draw call (the vertex stage on the caller's thread unless the draw has
+// kParallelVertexMin vertices or more; assembly on the caller; clipping, setup and binning on the
+// caller unless it has kParallelSetupMin triangles or more; tiles in parallel), and explain().
+// Included from pipeline.h.
 //
 // Stage split, as in llvmpipe: setup.h turns primitives into per-tile bins (lp_setup/lp_scene),
 // raster.h consumes one tile's bin (lp_rast). Each draw completes before it returns.
