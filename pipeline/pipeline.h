@@ -81,23 +81,30 @@ inline constexpr size_t kHugePageBytes = size_t(2) << 20;
 /// leaves the block on small pages. Defined in framebuffer.cpp.
 void advise_huge_pages(void* p, size_t bytes) noexcept;
 
-/// Cache-line-aligned storage for the framebuffer planes and a draw's large arrays. With the
-/// plane 64-byte aligned, a 64-pixel tile row owns whole cache lines (for widths that are
-/// multiples of 16), so threads rendering neighbouring tiles never write the same line (malloc's
-/// large blocks are only 16-byte aligned, which made every tile row share two lines with its
-/// neighbours). Blocks of 2 MiB or more are 2 MiB aligned and advised as huge pages: a 64x64 tile
-/// of a 2048-wide plane then spans 1–2 pages instead of 64, and first touching a 1 GB array of
-/// set-up triangles takes 512 page faults instead of 262144 (a quarter of a 4-million-triangle
-/// draw's time on the development VM went to page faults).
-template <class T>
+/// Cache-line-aligned storage for the framebuffer planes and a draw's arrays. With the plane
+/// 64-byte aligned, a 64-pixel tile row owns whole cache lines (for widths that are multiples of
+/// 16), so threads rendering neighbouring tiles never write the same line (malloc's large blocks
+/// are only 16-byte aligned, which made every tile row share two lines with its neighbours).
+///
+/// kHugePages (a draw's vertex outputs and setup arrays): blocks of 2 MiB or more are 2 MiB
+/// aligned and advised as huge pages, so that first touching the 1 GB of set-up triangles of a
+/// 4-million-triangle draw takes 512 page faults instead of 262144 (a quarter of that draw's time
+/// on the development VM went to page faults). The framebuffer planes stay on small pages: on
+/// huge pages the Chapter 8 scenes at 2048² ran up to 4 % slower (specular wall, torus) and at
+/// best 2 % faster (wall, cube map), one thread pinned, side by side.
+template <class T, bool kHugePages = false>
 struct CacheAlignedAllocator {
   using value_type = T;
+  template <class U>
+  struct rebind {
+    using other = CacheAlignedAllocator<U, kHugePages>;
+  };
   static constexpr std::align_val_t kAlign{64};
   CacheAlignedAllocator() = default;
   template <class U>
-  CacheAlignedAllocator(const CacheAlignedAllocator<U>&) noexcept {}  // NOLINT: rebinding
+  CacheAlignedAllocator(const CacheAlignedAllocator<U, kHugePages>&) noexcept {}  // NOLINT: rebinding
   static std::align_val_t alignment(size_t n) {
-    return n >= kHugePageBytes / sizeof(T) ? std::align_val_t{kHugePageBytes} : kAlign;
+    return kHugePages && n >= kHugePageBytes / sizeof(T) ? std::align_val_t{kHugePageBytes} : kAlign;
   }
   T* allocate(size_t n) {
     if (n > static_cast<size_t>(-1) / sizeof(T)) throw std::bad_array_new_length();
@@ -118,8 +125,11 @@ struct CacheAlignedAllocator {
     ::new (static_cast<void*>(p)) U(std::forward<A>(a)...);
   }
   template <class U>
-  bool operator==(const CacheAlignedAllocator<U>&) const noexcept { return true; }
+  bool operator==(const CacheAlignedAllocator<U, kHugePages>&) const noexcept { return true; }
 };
+/// A draw's large arrays: CacheAlignedAllocator on huge pages.
+template <class T>
+using LargeArrayAllocator = CacheAlignedAllocator<T, true>;
 
 /// The values a clear writes: RGBA8 colour, RGBA32F colour and depth.
 struct ClearValue {

@@ -176,13 +176,13 @@ inline void order_tiles(std::span<const uint32_t> active, size_t all, int S, std
 /// for its whole vertex stage, setup and binning.
 template <int K>
 struct DrawScratch {
-  /// Uninitialised when it grows (CacheAlignedAllocator): every element is written by the vertex
+  /// Uninitialised when it grows (LargeArrayAllocator): every element is written by the vertex
   /// stage, and a large mesh's pages are then first touched by the threads that transform it.
-  std::vector<float, CacheAlignedAllocator<float>> vdata;
+  std::vector<float, LargeArrayAllocator<float>> vdata;
   SetupStorage<K> setup;
   /// A draw set up over the pool: its assembled triangles (three vertex numbers each) and its
   /// parts' setup arrays.
-  std::vector<uint32_t, CacheAlignedAllocator<uint32_t>> triples;
+  std::vector<uint32_t, LargeArrayAllocator<uint32_t>> triples;
   std::vector<SetupStorage<K>> parts;
   std::vector<FrameStats> part_stats;
   std::vector<uint32_t> tiles, idle;

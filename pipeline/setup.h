@@ -60,10 +60,10 @@ struct BinPair {
 /// allocating, and page-faulting, the same amount again.
 template <int K>
 struct SetupStorage {
-  /// CacheAlignedAllocator: the large arrays on huge pages; bins is resized uninitialised (every
+  /// LargeArrayAllocator: the large arrays on huge pages; bins is resized uninitialised (every
   /// slot is written by bin()).
   template <class T>
-  using Vec = std::vector<T, CacheAlignedAllocator<T>>;
+  using Vec = std::vector<T, LargeArrayAllocator<T>>;
   Vec<SetupTri<K>> tris;
   Vec<BinPair> pairs;
   Vec<const SetupTri<K>*> bins;

@@ -5,9 +5,11 @@
 #include <cstdint>
 #include <fstream>
 #include <sstream>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include "pipeline/pipeline.h"
@@ -126,27 +128,29 @@ bool thp_available() {
 }
 }  // namespace
 
-TEST(Framebuffer, LargePlanesAreOnHugePagesSmallBlocksCacheAligned) {
-  // A 2048x2048 plane (16 MiB) is 2 MiB aligned and advised as huge pages; a small block is
-  // 64-byte aligned (whole cache lines) and left alone.
-  std::vector<float, cgp::detail::CacheAlignedAllocator<float>> big(size_t(2048) * 2048);
-  std::vector<float, cgp::detail::CacheAlignedAllocator<float>> small(1000);
+TEST(Framebuffer, LargeDrawArraysAreOnHugePagesPlanesAndSmallBlocksCacheAligned) {
+  // A draw's array of 16 MiB is 2 MiB aligned and advised as huge pages; a small one is 64-byte
+  // aligned (whole cache lines) and left alone, as are the framebuffer planes of any size.
+  using Large = cgp::detail::LargeArrayAllocator<float>;
+  std::vector<float, Large> big(size_t(2048) * 2048);
+  std::vector<float, Large> small(1000);
   EXPECT_EQ(reinterpret_cast<uintptr_t>(big.data()) % cgp::detail::kHugePageBytes, 0u);
   EXPECT_EQ(reinterpret_cast<uintptr_t>(small.data()) % 64, 0u);
   // Just below the threshold: cache-line aligned, no huge-page alignment asked for.
-  EXPECT_EQ(cgp::detail::CacheAlignedAllocator<float>::alignment(cgp::detail::kHugePageBytes / 4 - 1),
-            std::align_val_t{64});
-  EXPECT_EQ(cgp::detail::CacheAlignedAllocator<float>::alignment(cgp::detail::kHugePageBytes / 4),
-            std::align_val_t{cgp::detail::kHugePageBytes});
+  EXPECT_EQ(Large::alignment(cgp::detail::kHugePageBytes / 4 - 1), std::align_val_t{64});
+  EXPECT_EQ(Large::alignment(cgp::detail::kHugePageBytes / 4), std::align_val_t{cgp::detail::kHugePageBytes});
+  EXPECT_EQ(cgp::detail::CacheAlignedAllocator<float>::alignment(size_t(1) << 30), std::align_val_t{64});
+  // Rebinding keeps the kind (std::vector<bool>-like containers and node allocators rebind).
+  static_assert(std::is_same_v<std::allocator_traits<Large>::rebind_alloc<double>,
+                               cgp::detail::LargeArrayAllocator<double>>);
   const std::string flags = vm_flags_of(big.data());
-  ASSERT_FALSE(flags.empty()) << "no mapping in /proc/self/smaps holds the plane";
+  ASSERT_FALSE(flags.empty()) << "no mapping in /proc/self/smaps holds the array";
   if (thp_available()) {  // "hg" in VmFlags: advised MADV_HUGEPAGE
     EXPECT_NE(flags.find(" hg"), std::string::npos) << flags;
   }
-  // A framebuffer's planes come from the same allocator.
   cgp::Framebuffer fb(2048, 2048, {.depth = true});
-  EXPECT_EQ(reinterpret_cast<uintptr_t>(fb.rgba8()) % cgp::detail::kHugePageBytes, 0u);
-  EXPECT_EQ(reinterpret_cast<uintptr_t>(fb.depth()) % cgp::detail::kHugePageBytes, 0u);
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(fb.rgba8()) % 64, 0u);
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(fb.depth()) % 64, 0u);
 }
 
 TEST(ThreadPool, RunsEveryJobExactlyOnce) {
