@@ -295,6 +295,13 @@ void Pipeline<VP, FP>::draw(Framebuffer& fb, const RasterState& state, std::span
   const size_t elements = indices.empty() ? nv : indices.size();  // triangles before clipping:
   const size_t triangles = state.topology == Topology::Triangles ? elements / 3 : elements;  // n/3, else <= n
   const int threads = options.pool ? options.pool->threads() : 1;
+  // A triangle whose index refers past the vertex array is counted and dropped, never read.
+  const auto in_range = [&](uint32_t a, uint32_t b, uint32_t c) {
+    if (a < nv && b < nv && c < nv) return true;
+    ++st.triangles_in;
+    ++st.triangles_bad_index;
+    return false;
+  };
   // A draw set up over the pool: its parts, which hold the triangles the bins point to.
   std::vector<detail::TriangleSetup<K>> parts;
   if (threads > 1 && triangles >= kParallelSetupMin) {
@@ -304,12 +311,7 @@ void Pipeline<VP, FP>::draw(Framebuffer& fb, const RasterState& state, std::span
     tri.clear();
     tri.reserve(3 * std::min<size_t>(triangles, size_t(1) << 24));
     detail::assemble(state.topology, nv, indices, [&](uint32_t a, uint32_t b, uint32_t c) {
-      if (a >= nv || b >= nv || c >= nv) {
-        ++st.triangles_in;
-        ++st.triangles_bad_index;
-        return;
-      }
-      tri.insert(tri.end(), {a, b, c});
+      if (in_range(a, b, c)) tri.insert(tri.end(), {a, b, c});
     });
     const size_t n = tri.size() / 3;
     const size_t np = std::clamp<size_t>(n / kSetupPartMin, 1, 4 * static_cast<size_t>(threads));
@@ -333,12 +335,7 @@ void Pipeline<VP, FP>::draw(Framebuffer& fb, const RasterState& state, std::span
   } else {
     su.reserve(triangles);
     detail::assemble(state.topology, nv, indices, [&](uint32_t a, uint32_t b, uint32_t c) {
-      if (a >= nv || b >= nv || c >= nv) {
-        ++st.triangles_in;
-        ++st.triangles_bad_index;
-        return;
-      }
-      su.add(&vdata[a * S], &vdata[b * S], &vdata[c * S], st);
+      if (in_range(a, b, c)) su.add(&vdata[a * S], &vdata[b * S], &vdata[c * S], st);
     });
     su.bin(st);
   }
