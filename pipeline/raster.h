@@ -380,12 +380,12 @@ class TileRaster {
     }
   }
 
-  /// b[e] for e in [E0, 3) of the 16 lanes of the 4x4 block at (x, y).
-  template <int E0>
+  /// b[e] for e in [E0, E1) of the 16 lanes of the 4x4 block at (x, y).
+  template <int E0, int E1 = 3>
   void barycentrics(int x, int y, float (&b)[3][16]) const {
     const Tri& t = *t_;
     const float s = t.inv2A;
-    for (int e = E0; e < 3; ++e) {
+    for (int e = E0; e < E1; ++e) {
       const int64_t base = t.A[e] * x + t.B[e] * y + t.C[e] + t.bias[e];
       const int64_t* o = offq_[e];
       float* d = b[e];
@@ -533,11 +533,12 @@ class TileRaster {
     alignas(64) float b[3][16];
     unsigned live = cov;
     if constexpr (kDepth) {
-      barycentrics<(K > 0 ? 0 : 1)>(x, y, b);
+      barycentrics<1>(x, y, b);  // depth needs b1 and b2; b0 only the interpolation after it
       alignas(64) float z[16];
       depth_lanes(b[1], b[2], z);
       live = depth_test(x, y, mask, cov, z);
       if (!live) return;
+      if constexpr (K > 0) barycentrics<0, 1>(x, y, b);
     } else if constexpr (K > 0) {
       barycentrics<0>(x, y, b);
     }
