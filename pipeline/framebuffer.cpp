@@ -35,6 +35,9 @@ Framebuffer::Framebuffer(int width, int height, FramebufferFormat format)
   rgba8_.resize(n * 4);
   if (format.depth) depth_.resize(n);
   if (format.float_color) rgba32f_.resize(n * 4);
+  const size_t tiles_x = static_cast<size_t>((width + detail::kTileSize - 1) >> detail::kTileShift);
+  const size_t tiles_y = static_cast<size_t>((height + detail::kTileSize - 1) >> detail::kTileShift);
+  tile_clean_.assign(tiles_x * tiles_y, 0);  // nothing written yet
 }
 Framebuffer::Framebuffer(const Framebuffer& o)
     : width_(o.width_), height_(o.height_), format_(o.format_), pending_(false), clear_(o.clear_) {
@@ -42,6 +45,8 @@ Framebuffer::Framebuffer(const Framebuffer& o)
   rgba8_ = o.rgba8_;
   depth_ = o.depth_;
   rgba32f_ = o.rgba32f_;
+  tile_clean_ = o.tile_clean_;
+  clean_value_ = o.clean_value_;
 }
 Framebuffer& Framebuffer::operator=(const Framebuffer& o) {
   if (this != &o) *this = Framebuffer(o);
@@ -51,11 +56,11 @@ int Framebuffer::width() const { return width_; }
 int Framebuffer::height() const { return height_; }
 const FramebufferFormat& Framebuffer::format() const { return format_; }
 const uint8_t* Framebuffer::rgba8() const { return resolve(), rgba8_.data(); }
-uint8_t* Framebuffer::rgba8() { return resolve(), rgba8_.data(); }
+uint8_t* Framebuffer::rgba8() { return touch(), rgba8_.data(); }
 const float* Framebuffer::depth() const { return resolve(), depth_.empty() ? nullptr : depth_.data(); }
-float* Framebuffer::depth() { return resolve(), depth_.empty() ? nullptr : depth_.data(); }
+float* Framebuffer::depth() { return touch(), depth_.empty() ? nullptr : depth_.data(); }
 const float* Framebuffer::rgba32f() const { return resolve(), rgba32f_.empty() ? nullptr : rgba32f_.data(); }
-float* Framebuffer::rgba32f() { return resolve(), rgba32f_.empty() ? nullptr : rgba32f_.data(); }
+float* Framebuffer::rgba32f() { return touch(), rgba32f_.empty() ? nullptr : rgba32f_.data(); }
 
 void Framebuffer::clear(const cg::float4_t<float>& color, float depth) {
   const float c[4] = {color.x, color.y, color.z, color.w};
@@ -74,6 +79,13 @@ void Framebuffer::resolve() const {
   for (size_t i = 0; i < rgba32f_.size(); i += 4) std::memcpy(&rgba32f_[i], clear_.rgba32f, sizeof clear_.rgba32f);
   std::fill(depth_.begin(), depth_.end(), clear_.depth);
   pending_ = false;
+  std::fill(tile_clean_.begin(), tile_clean_.end(), uint8_t{1});
+  clean_value_ = clear_;
+}
+
+void Framebuffer::touch() {
+  resolve();
+  std::fill(tile_clean_.begin(), tile_clean_.end(), uint8_t{0});
 }
 
 uint64_t Framebuffer::hash() const {
@@ -198,6 +210,8 @@ FrameStats& FrameStats::operator+=(const FrameStats& o) {
   tiles_empty += o.tiles_empty;
   tiles_partial += o.tiles_partial;
   tiles_full += o.tiles_full;
+  clear_tiles_written += o.clear_tiles_written;
+  clear_tiles_kept += o.clear_tiles_kept;
   blocks16_empty += o.blocks16_empty;
   blocks16_partial += o.blocks16_partial;
   blocks16_full += o.blocks16_full;
@@ -264,6 +278,7 @@ std::string FrameStats::to_json() const {
     << ", \"bad_index\": " << triangles_bad_index << "},\n"
     << "  \"tiles64\": {\"empty\": " << tiles_empty << ", \"partial\": " << tiles_partial
     << ", \"full\": " << tiles_full << "},\n"
+    << "  \"clear_tiles\": {\"written\": " << clear_tiles_written << ", \"kept\": " << clear_tiles_kept << "},\n"
     << "  \"blocks16\": {\"empty\": " << blocks16_empty << ", \"partial\": " << blocks16_partial
     << ", \"full\": " << blocks16_full << "},\n"
     << "  \"blocks4\": {\"empty\": " << blocks4_empty << ", \"partial\": " << blocks4_partial

@@ -22,9 +22,11 @@
 // which stores a program value for --dump when dumping is on and compiles to nothing otherwise.
 #pragma once
 
+#include <algorithm>
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
+#include <cstring>
 #include <memory>
 #include <mutex>
 #include <new>
@@ -131,12 +133,20 @@ struct CacheAlignedAllocator {
 template <class T>
 using LargeArrayAllocator = CacheAlignedAllocator<T, true>;
 
+/// Screen tiles (binning, rasterization jobs, and the framebuffer's per-tile clear state).
+inline constexpr int kTileSize = 64;
+inline constexpr int kTileShift = 6;
+static_assert(kTileSize == 1 << kTileShift);
+
 /// The values a clear writes: RGBA8 colour, RGBA32F colour and depth.
 struct ClearValue {
   uint8_t rgba8[4] = {0, 0, 0, 0};
   float rgba32f[4] = {0, 0, 0, 0};
   float depth = 1.0f;
+  /// The same bits in every field (a NaN colour compares equal to itself).
+  bool same_bits(const ClearValue& o) const { return std::memcmp(this, &o, sizeof *this) == 0; }
 };
+static_assert(sizeof(ClearValue) == 24, "ClearValue has no padding (same_bits compares its bytes)");
 /// The planes of a framebuffer as a draw writes them, and the clear the draw must write first
 /// (null when none is pending). Only Pipeline::draw uses this (pipeline_impl.h).
 struct DrawTarget {
@@ -144,6 +154,10 @@ struct DrawTarget {
   float* rgba32f;  ///< null without a float colour buffer
   float* depth;    ///< null without a depth buffer
   const ClearValue* clear;
+  /// Per tile (row-major, kTileSize squares): 1 when every plane of the tile still holds the
+  /// values of `clear` from an earlier clear, written by nothing since, so that the pending clear
+  /// need not be written there again. The draw keeps it up to date: 0 for every tile it shades.
+  uint8_t* clean;
 };
 struct FramebufferDraw;
 }  // namespace detail
@@ -167,6 +181,8 @@ class Framebuffer {
   void clear(const cg::float4_t<float>& color, float depth = 1.0f);
   /// The planes. Each access first writes a pending clear, so concurrent first reads of a
   /// framebuffer just cleared need a lock (as clear and draw, which need exclusive access).
+  /// Writes through a pointer from the non-const accessors must be done before the next clear
+  /// or draw (each such access marks every tile written, so a later clear rewrites them all).
   const uint8_t* rgba8() const;     ///< width * height * 4
   uint8_t* rgba8();
   const float* depth() const;       ///< null without a depth buffer
@@ -178,6 +194,7 @@ class Framebuffer {
  private:
   friend struct detail::FramebufferDraw;
   void resolve() const;  ///< writes a pending clear into every plane
+  void touch();          ///< resolve(), and the caller may write: no tile is clean
   int width_ = 0, height_ = 0;
   FramebufferFormat format_{};
   // Mutable: a pending clear is written on first access, also through the const accessors.
@@ -186,6 +203,11 @@ class Framebuffer {
   mutable std::vector<float, detail::CacheAlignedAllocator<float>> rgba32f_;
   mutable bool pending_ = true;
   detail::ClearValue clear_{};
+  /// Per tile: 1 while the tile holds clean_value_ in every plane, written since by no draw and
+  /// through no mutable accessor (a clear to the same values then skips it). A repeated frame's
+  /// empty tiles are not written again; 2048 x 2048 RGBA8 + depth is 32 MiB a clear.
+  mutable std::vector<uint8_t> tile_clean_;
+  mutable detail::ClearValue clean_value_{};
 };
 
 namespace detail {
@@ -195,8 +217,12 @@ struct FramebufferDraw {
   static DrawTarget take(Framebuffer& fb) {
     const bool pending = fb.pending_;
     fb.pending_ = false;
+    if (pending && !fb.clean_value_.same_bits(fb.clear_)) {  // clean tiles hold other values
+      std::fill(fb.tile_clean_.begin(), fb.tile_clean_.end(), uint8_t{0});
+      fb.clean_value_ = fb.clear_;
+    }
     return {fb.rgba8_.data(), fb.rgba32f_.empty() ? nullptr : fb.rgba32f_.data(),
-            fb.depth_.empty() ? nullptr : fb.depth_.data(), pending ? &fb.clear_ : nullptr};
+            fb.depth_.empty() ? nullptr : fb.depth_.data(), pending ? &fb.clear_ : nullptr, fb.tile_clean_.data()};
   }
 };
 }  // namespace detail
@@ -222,6 +248,9 @@ struct FrameStats {
   uint64_t triangles_outside = 0, triangles_bad_index = 0;
   uint64_t draws = 0;
   uint64_t tiles_empty = 0, tiles_partial = 0, tiles_full = 0;
+  /// With a pending clear: tiles it was written into, and tiles that still held exactly its
+  /// values from an earlier clear, untouched since, and were left as they were.
+  uint64_t clear_tiles_written = 0, clear_tiles_kept = 0;
   uint64_t blocks16_empty = 0, blocks16_partial = 0, blocks16_full = 0;
   uint64_t blocks4_empty = 0, blocks4_partial = 0, blocks4_full = 0;
   uint64_t quads = 0, fragments_shaded = 0, helper_lanes = 0, fragments_passed_depth = 0;

@@ -216,9 +216,23 @@ void raster_tiles(const TriangleSetup<VaryingLayout<VP, FP>::K>& su,
   auto job = [&](int j) {
     const uint32_t tile = tiles[static_cast<size_t>(j)];
     if (sh.clear) {
+      FrameStats& cs = per[static_cast<size_t>(j)];
+      if (!is_active[tile]) {
+        // A tile nothing is drawn in: it gets the clear, unless it still holds exactly these
+        // values from an earlier one (the empty tiles of a repeated frame).
+        if (sh.clean[tile]) {
+          ++cs.clear_tiles_kept;
+        } else {
+          clear_tile(sh, su.tiles_x(), tile);
+          ++cs.clear_tiles_written;
+          sh.clean[tile] = 1;
+        }
+        return;
+      }
       clear_tile(sh, su.tiles_x(), tile);
-      if (!is_active[tile]) return;
+      ++cs.clear_tiles_written;
     }
+    sh.clean[tile] = 0;  // shaded (bytes of their own: no data race between the tile jobs)
     const TextureCounters before = thread_texture_counters();
     TileRaster<VP, FP, L, kDepth, kDump> r(sh, fu, per[static_cast<size_t>(j)]);
     r.run_tile(tile);
@@ -345,13 +359,14 @@ void Pipeline<VP, FP>::draw(Framebuffer& fb, const RasterState& state, std::span
   t0 = std::chrono::steady_clock::now();
   const bool depth = state.depth_test && fb.format().depth;  // GL: no depth buffer, no test
   // The planes as they are: a pending clear is written by the tile jobs below (every tile, the
-  // empty ones too). A draw with no tile to shade leaves the clear pending.
+  // empty ones too, except those that still hold it: DrawTarget::clean). A draw with no tile to
+  // shade leaves the clear pending.
   const bool shade = !su.active_tiles().empty();
   const detail::DrawTarget target = shade ? detail::FramebufferDraw::take(fb) : detail::DrawTarget{};
   detail::DumpShared dump;
   detail::RasterShared<K> sh{&su, target.rgba8, target.rgba32f, depth ? target.depth : nullptr,
                              fb.width(), fb.height(), state.depth_func, state.depth_write,
-                             options.dumps ? &dump : nullptr, target.clear, target.depth};
+                             options.dumps ? &dump : nullptr, target.clear, target.depth, target.clean};
   size_t first_new = 0;
   if (options.dumps) {
     dump.d = options.dumps;

@@ -178,6 +178,9 @@ struct RasterShared {
   /// plane it clears (also without a depth test).
   const ClearValue* clear = nullptr;
   float* depth_plane = nullptr;
+  /// The framebuffer's per-tile clear state (DrawTarget::clean): 0 for a tile shaded, 1 for one
+  /// cleared; with a pending clear, a tile that is clean and not shaded is left as it is.
+  uint8_t* clean = nullptr;
 };
 
 template <class VP, class FP, class L, bool kDepth, bool kDump>

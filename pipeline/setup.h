@@ -28,8 +28,7 @@
 
 namespace cgp::detail {
 
-inline constexpr int kTileSize = 64;
-inline constexpr int kTileShift = 6;
+// kTileSize (64) and kTileShift are in pipeline.h: the framebuffer keeps per-tile state.
 
 /// One set-up triangle: edges, bounding box and interpolation planes for K varyings.
 template <int K>

@@ -1,15 +1,19 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <cstring>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "pipeline/pipeline.h"
@@ -238,4 +242,68 @@ TEST(FrameStats, JsonHasEveryCounterGroup) {
   t += s;
   EXPECT_EQ(t.triangles_in, 24690u);
   EXPECT_EQ(t.texture_calls[3], 154u);
+}
+
+// A clear skips the tiles that still hold exactly its values from an earlier clear, untouched
+// since (the empty tiles of a repeated frame). Frames that move the drawing, change the clear
+// values or write through a mutable accessor must still give what a new framebuffer gives.
+TEST(Framebuffer, RepeatedClearKeepsOnlyTilesThatStillHoldIt) {
+  using testutil::win;
+  const int W = 200, H = 150;  // 4 x 3 tiles, the last column and row partial
+  const int kTiles = 12;
+  cgp::RasterState st;
+  st.depth_test = true;
+  const cgp::Framebuffer probe(W, H);
+  const std::vector<testutil::Vertex> in_tile_11 = {win(probe, 70, 70, -0.5f), win(probe, 120, 72, -0.5f),
+                                                    win(probe, 90, 110, -0.5f)};
+  const std::vector<testutil::Vertex> in_tile_30 = {win(probe, 196, 2, 0.25f), win(probe, 199, 2, 0.25f),
+                                                    win(probe, 198, 40, 0.25f)};
+  struct Frame {
+    cg::float4_t<float> color;
+    float depth;
+    const std::vector<testutil::Vertex>* tri;
+  };
+  const cg::float4_t<float> blue{0.25f, 0.5f, 0.75f, 1.0f}, red{1.0f, 0.0f, 0.0f, 1.0f};
+  const Frame frames[] = {{blue, 0.5f, &in_tile_11}, {blue, 0.5f, &in_tile_11}, {blue, 0.5f, &in_tile_30},
+                          {blue, 0.5f, &in_tile_30}, {red, 0.5f, &in_tile_30},  {red, 1.0f, &in_tile_30},
+                          {red, 1.0f, nullptr},      {red, 1.0f, &in_tile_11}};
+  // The tiles a frame must write: all of them the first time and after a change of the values;
+  // else the one drawn in now and the one drawn in the frame before (frame 6 draws nothing: its
+  // clear stays pending until the read writes it into every tile, so frame 7 writes one).
+  const uint64_t want_written[] = {kTiles, 1, 2, 1, kTiles, kTiles, 0, 1};
+  const auto draw = [&](cgp::Framebuffer& fb, const Frame& f, cgp::ThreadPool* pool) {
+    fb.clear(f.color, f.depth);
+    cgp::FrameStats s;
+    if (f.tri) s = testutil::draw<testprog::FlatFP>(fb, st, *f.tri, {}, {}, cgp::LaneMode::Simd, pool);
+    return s;
+  };
+  for (int threads : {0, 2, 3}) {
+    cgp::ThreadPool pool(std::max(threads, 1));
+    cgp::Framebuffer fb(W, H, {.depth = true, .float_color = true});
+    for (size_t k = 0; k < std::size(frames); ++k) {
+      const cgp::FrameStats s = draw(fb, frames[k], threads ? &pool : nullptr);
+      cgp::Framebuffer fresh(W, H, {.depth = true, .float_color = true});
+      (void)draw(fresh, frames[k], nullptr);
+      const cgp::Framebuffer& read = fb;  // const reads: the tiles stay clean
+      EXPECT_EQ(read.hash(), fresh.hash()) << threads << " threads, frame " << k;
+      EXPECT_EQ(std::memcmp(read.rgba32f(), std::as_const(fresh).rgba32f(), sizeof(float) * 4 * W * H), 0) << k;
+      if (frames[k].tri) {  // a frame without a draw leaves the clear pending (written on the read)
+        EXPECT_EQ(s.clear_tiles_written, want_written[k]) << threads << " threads, frame " << k;
+        EXPECT_EQ(s.clear_tiles_written + s.clear_tiles_kept, static_cast<uint64_t>(kTiles)) << k;
+      }
+    }
+    // A write through a mutable accessor, in a tile no later frame draws in: the next clear to
+    // the same values writes every tile again.
+    fb.rgba8()[4 * (W * 0 + 3)] = 7;
+    fb.depth()[W * 0 + 3] = 0.125f;
+    const cgp::FrameStats s = draw(fb, frames[7], threads ? &pool : nullptr);
+    EXPECT_EQ(s.clear_tiles_written, static_cast<uint64_t>(kTiles));
+    EXPECT_EQ(std::as_const(fb).rgba8()[4 * 3], 255);
+    EXPECT_EQ(std::as_const(fb).depth()[3], 1.0f);
+    // A copy keeps the state: the same frame on it keeps the 11 empty tiles.
+    cgp::Framebuffer copy = fb;
+    const cgp::FrameStats c = draw(copy, frames[7], nullptr);
+    EXPECT_EQ(c.clear_tiles_kept, static_cast<uint64_t>(kTiles - 1));
+    EXPECT_EQ(std::as_const(copy).hash(), std::as_const(fb).hash());
+  }
 }
