@@ -2,9 +2,9 @@
 #include "cgpipe_side.h"
 
 #include <functional>
-#include <utility>
 #include <stdexcept>
 #include <tuple>
+#include <utility>
 #include <vector>
 
 #include "programs/C8E1v_bumpWall.h"
