@@ -215,29 +215,28 @@ void raster_tiles(const TriangleSetup<VaryingLayout<VP, FP>::K>& su,
   per.assign(tiles.size(), FrameStats{});
   auto job = [&](int j) {
     const uint32_t tile = tiles[static_cast<size_t>(j)];
+    FrameStats& s = per[static_cast<size_t>(j)];
     if (sh.clear) {
-      FrameStats& cs = per[static_cast<size_t>(j)];
       if (!is_active[tile]) {
         // A tile nothing is drawn in: it gets the clear, unless it still holds exactly these
         // values from an earlier one (the empty tiles of a repeated frame).
         if (sh.clean[tile]) {
-          ++cs.clear_tiles_kept;
+          ++s.clear_tiles_kept;
         } else {
           clear_tile(sh, su.tiles_x(), tile);
-          ++cs.clear_tiles_written;
+          ++s.clear_tiles_written;
           sh.clean[tile] = 1;
         }
         return;
       }
       clear_tile(sh, su.tiles_x(), tile);
-      ++cs.clear_tiles_written;
+      ++s.clear_tiles_written;
     }
     sh.clean[tile] = 0;  // shaded (bytes of their own: no data race between the tile jobs)
     const TextureCounters before = thread_texture_counters();
-    TileRaster<VP, FP, L, kDepth, kDump> r(sh, fu, per[static_cast<size_t>(j)]);
+    TileRaster<VP, FP, L, kDepth, kDump> r(sh, fu, s);
     r.run_tile(tile);
     const TextureCounters& after = thread_texture_counters();
-    FrameStats& s = per[static_cast<size_t>(j)];
     for (int u = 0; u < TextureCounters::kUnits; ++u) {
       s.texture_calls[u] += after.calls[u] - before.calls[u];
       s.texel_fetches[u] += after.texels[u] - before.texels[u];
