@@ -4,6 +4,8 @@
 //   texCUBE(sampler, v)  -> float4, through tex::sampleCube; the SamplerCube's NormalizeMethod decides
 //                           whether a real cube texture or a math normalization answers, so a program
 //                           never changes when --normalize does.
+//                           On 16 SIMD lanes the usual cases (textures/sampler_fast.h) run inline in
+//                           the batch loop, with the same bits and counts as the call.
 //   sincos(x, s, c)      Cg's sincos (std::sin / std::cos lane by lane, the same call for every lane kind)
 // plus the Cg spellings sampler2D / samplerCUBE for Uniforms structs.
 //
@@ -11,9 +13,11 @@
 #pragma once
 
 #include <cmath>
+#include <type_traits>
 
 #include "pipeline/cg_types.h"
 #include "textures/sampler.h"
+#include "textures/sampler_fast.h"
 
 namespace cg {
 
@@ -29,6 +33,10 @@ float3_t<L> expand(const float3_t<L>& v) {
 /// tex2D(sampler, uv) for lanes_v<L> fragments at once (whole 2x2 quads when lanes_v<L> % 4 == 0).
 template <class L>
 float4_t<L> tex2D(const sampler2D& sampler, const float2_t<L>& uv) {
+  if constexpr (std::is_same_v<L, SimdLanes<tex::simd16::kW>>) {
+    tex::simd16::vf r[4];
+    if (tex::fast::sample2D_inline(sampler, uv.x.v, uv.y.v, r)) return {L(r[0]), L(r[1]), L(r[2]), L(r[3])};
+  }
   constexpr int n = lanes_v<L>;
   alignas(64) float s[n], t[n], out[4 * n];
   store_lanes(uv.x, s);
@@ -40,6 +48,10 @@ float4_t<L> tex2D(const sampler2D& sampler, const float2_t<L>& uv) {
 /// texCUBE(sampler, v): the cube texture, or the sampler's normalization method standing in for it.
 template <class L>
 float4_t<L> texCUBE(const samplerCUBE& sampler, const float3_t<L>& v) {
+  if constexpr (std::is_same_v<L, SimdLanes<tex::simd16::kW>>) {
+    tex::simd16::vf r[4];
+    if (tex::fast::sampleCube_inline(sampler, v.x.v, v.y.v, v.z.v, r)) return {L(r[0]), L(r[1]), L(r[2]), L(r[3])};
+  }
   constexpr int n = lanes_v<L>;
   alignas(64) float x[n], y[n], z[n], out[4 * n];
   store_lanes(v.x, x);

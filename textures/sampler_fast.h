@@ -1,0 +1,527 @@
+// The texture units' 16-lane fast path: the pieces a batch of 16 lookups is built from, and the
+// inline entry points that a fragment program's batch loop calls directly (programs/cg.h), so that
+// the usual lookups of the Chapter 8 scenes (a magnified RGB8 normal map, a normalization cube map
+// without mipmaps, math normalize) compile into the loop instead of going through sample2D /
+// sampleCube. Internal to cgpipe (textures/ and programs/cg.h); the contract is sampler.h.
+//
+// RGB8 / RGBA8 (no sRGB), REPEAT on power-of-two sizes or CLAMP_TO_EDGE, non-seamless cubes: 16
+// lanes at a time as std::experimental::simd vectors (one AVX-512 register, two AVX2 or four SSE
+// registers), texels from Texture2D::packed() (one uint32 per texel, so a texel fetch is one
+// gather element; with AVX-512 a bilinear pair is one 64-bit element, see vgather_bilinear) and
+// level sizes from packed_levels() (built with the texture, not per call). Every lane
+// performs the float operations of the scalar path (sampler.cpp), in the same order
+// (-ffp-contract=off), so the bits are the same:
+// RGB8 / RGBA8 (no sRGB), REPEAT on power-of-two sizes or CLAMP_TO_EDGE, non-seamless cubes: 16
+// lanes at a time as std::experimental::simd vectors (one AVX-512 register, two AVX2 or four SSE
+// registers), texels from Texture2D::packed() (one uint32 per texel, so a texel fetch is one
+// gather element; with AVX-512 a bilinear pair is one 64-bit element, see vgather_bilinear) and
+// level sizes from packed_levels() (built with the texture, not per call). Every lane
+// performs the float operations of the scalar path above, in the same order (-ffp-contract=off),
+// so the bits are the same:
+//   - floor / multiply / subtract of the coordinates as linear_axis and nearest_axis;
+//   - wrapping done on the integer-valued float floor(u): REPEAT (size 2^k) as
+//     fl − size · floor(fl · 2^−k), exact and equal to the int64 (k & (size − 1)), also when the
+//     to_index clamp at ±4e18 applies (both give 0 there); CLAMP_TO_EDGE as clamp(fl, 0, size − 1);
+//   - byte / 255.0f is the kUnorm8 table's value (the table is that division);
+//   - the level choice is choose_levels itself, once per quad.
+// The reason, and the remedy, are in pipeline/lanes.h.
+// (textures/simd16.h refuses clang with AVX-512.)
+#pragma once
+
+#include <algorithm>
+#include <cstdint>
+#include <experimental/simd>
+
+#if defined(__AVX2__) || defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
+#include "pipeline/counters.h"
+#include "textures/sampler.h"
+#include "textures/simd16.h"
+#include "textures/texture.h"
+
+// The per-lane helpers must inline into the lane loop (returning small structs through memory
+// otherwise costs a store-forwarding stall per call).
+#define CGT_INLINE [[gnu::always_inline]] inline
+
+namespace tex::fast {
+
+using namespace simd16;
+
+inline constexpr int kMaxLevels = 16;  // 16384 = 2^14: at most 15 levels; PackedLevels' slots per face
+
+CGT_INLINE bool filter_is_linear(Filter f) {
+  return f == Filter::Linear || f == Filter::LinearMipmapNearest || f == Filter::LinearMipmapLinear;
+}
+inline bool filter_has_mip(Filter f) { return f != Filter::Nearest && f != Filter::Linear; }
+
+inline bool needs_lod(const SamplerState& st, int levels) {
+  // Without mipmaps and with one texel filter for min and mag the LOD cannot change the result.
+  if (levels > 1 && filter_has_mip(st.min_filter)) return true;
+  return filter_is_linear(st.min_filter) != filter_is_linear(st.mag_filter);
+}
+
+
+CGT_INLINE vf vload(const float* p) { return vf(p, stdx::element_aligned); }
+
+/// floor on 16 lanes. With AVX-512 through the masked roundscale (stdx::floor's unmasked one
+/// trips GCC 12's -Wuninitialized inside the intrinsic header).
+CGT_INLINE vf vfloor(vf x) {
+#if defined(__AVX512F__)
+  alignas(64) float a[kW];
+  x.copy_to(a, stdx::vector_aligned);
+  _mm512_store_ps(a, _mm512_mask_roundscale_ps(_mm512_setzero_ps(), 0xFFFF, _mm512_load_ps(a),
+                                               _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC));
+  return vf(a, stdx::vector_aligned);
+#else
+  return stdx::floor(x);
+#endif
+}
+
+/// sanitize() on 16 lanes: NaN -> 0, then clamp to ±1e30.
+CGT_INLINE vf vsanitize(vf c) {
+  where(!(c == c), c) = 0.0f;
+  where(c < -1e30f, c) = -1e30f;
+  where(c > 1e30f, c) = 1e30f;
+  return c;
+}
+
+/// One wrapped index from an integer-valued float.
+template <Wrap W>
+CGT_INLINE vi vwrap(vf fl, vf fsz, vf inv) {
+  if constexpr (W == Wrap::Repeat) {
+    return stdx::static_simd_cast<vi>(fl - fsz * vfloor(fl * inv));
+  } else {
+    vf c = fl;
+    where(fl < 0.0f, c) = 0.0f;
+    const vf m = fsz - 1.0f;
+    where(c > m, c) = m;
+    return stdx::static_simd_cast<vi>(c);
+  }
+}
+/// The index after i0 = vwrap(fl): i0 + 1 wrapped.
+template <Wrap W>
+CGT_INLINE vi vwrap_next(vf fl, vi i0, vi size, vf fsz) {
+  if constexpr (W == Wrap::Repeat) {
+    (void)fl, (void)fsz;
+    return (i0 + 1) & (size - 1);
+  } else {
+    (void)i0, (void)size;
+    return vwrap<W>(fl + 1.0f, fsz, fsz);
+  }
+}
+
+/// out[i] = base[idx[i]] for 16 lanes: one AVX-512 gather, or AVX2 two, or a scalar loop.
+CGT_INLINE void gather16(const int32_t* __restrict base, const int32_t* __restrict idx, int32_t* __restrict out) {
+#if defined(__AVX512F__)
+  // The masked forms: GCC 12 warns (-Wuninitialized) inside the unmasked ones.
+  _mm512_store_si512(out, _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), 0xFFFF, _mm512_load_si512(idx), base, 4));
+#elif defined(__AVX2__)
+  for (int k = 0; k < kW; k += 8)
+    _mm256_store_si256(reinterpret_cast<__m256i*>(out + k),
+                       _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), base,
+                                                   _mm256_load_si256(reinterpret_cast<const __m256i*>(idx + k)),
+                                                   _mm256_set1_epi32(-1), 4));
+#else
+  for (int i = 0; i < kW; ++i) out[i] = base[idx[i]];
+#endif
+}
+CGT_INLINE vi vgather(const int32_t* base, vi idx) {
+  alignas(64) int32_t i[kW], o[kW];
+  idx.copy_to(i, stdx::vector_aligned);
+  gather16(base, i, o);
+  return vi(o, stdx::vector_aligned);
+}
+CGT_INLINE vf vgather(const float* base, vi idx) {
+  alignas(64) int32_t i[kW];
+  alignas(64) float o[kW];
+  idx.copy_to(i, stdx::vector_aligned);
+  gather16(reinterpret_cast<const int32_t*>(base), i, reinterpret_cast<int32_t*>(o));
+  return vf(o, stdx::vector_aligned);
+}
+
+/// The 4 bilinear texels of 16 lanes: p00 = base[row0 + x0], p10 = base[row0 + x1], p01 =
+/// base[row1 + x0], p11 = base[row1 + x1]. With AVX-512 each row's pair is one 64-bit element
+/// (two gathers of 8 per row, at row + x0: the low dword is base[row + x0], the high one
+/// base[row + x0 + 1], which the zero pad after the last texel keeps in bounds), split into its
+/// low and high dwords; lanes where x1 != x0 + 1 (a REPEAT wrap, CLAMP_TO_EDGE at an edge, width
+/// 1) then gather base[row + x1] in one masked dword gather per row, skipped when there are none.
+/// Four dword gathers otherwise.
+CGT_INLINE void vgather_bilinear(const int32_t* base, vi row0, vi row1, vi x0, vi x1, vi& p00, vi& p10, vi& p01,
+                                 vi& p11) {
+#if defined(__AVX512F__)
+  alignas(64) int32_t r0[kW], r1[kW], e0[kW], e1[kW], a[kW], b[kW];
+  (row0 + x0).copy_to(r0, stdx::vector_aligned);
+  (row1 + x0).copy_to(r1, stdx::vector_aligned);
+  (row0 + x1).copy_to(e0, stdx::vector_aligned);
+  (row1 + x1).copy_to(e1, stdx::vector_aligned);
+  x0.copy_to(a, stdx::vector_aligned);
+  x1.copy_to(b, stdx::vector_aligned);
+  // The masked and zero-masked forms throughout: GCC 12 warns (-Wuninitialized) inside the others.
+  const __m512i zero = _mm512_setzero_si512();
+  const __m512i even = _mm512_set_epi32(30, 28, 26, 24, 22, 20, 18, 16, 14, 12, 10, 8, 6, 4, 2, 0);
+  const __m512i odd = _mm512_set_epi32(31, 29, 27, 25, 23, 21, 19, 17, 15, 13, 11, 9, 7, 5, 3, 1);
+  const __mmask16 all = 0xFFFF;
+  const __mmask16 fix = _mm512_cmpneq_epi32_mask(
+      _mm512_load_si512(b), _mm512_maskz_add_epi32(all, _mm512_load_si512(a), _mm512_set1_epi32(1)));
+  // idx: row + x0 per lane, idx1: row + x1.
+  const auto row_pair = [&](const int32_t* idx, const int32_t* idx1, vi& lo, vi& hi) {
+    const __m512i q0 = _mm512_mask_i32gather_epi64(zero, static_cast<__mmask8>(0xFF),
+                                                   _mm256_load_si256(reinterpret_cast<const __m256i*>(idx)), base, 4);
+    const __m512i q1 = _mm512_mask_i32gather_epi64(
+        zero, static_cast<__mmask8>(0xFF), _mm256_load_si256(reinterpret_cast<const __m256i*>(idx + 8)), base, 4);
+    alignas(64) int32_t l[kW], h[kW];
+    _mm512_store_si512(l, _mm512_maskz_permutex2var_epi32(all, q0, even, q1));
+    __m512i vh = _mm512_maskz_permutex2var_epi32(all, q0, odd, q1);
+    if (fix != 0) vh = _mm512_mask_i32gather_epi32(vh, fix, _mm512_load_si512(idx1), base, 4);
+    _mm512_store_si512(h, vh);
+    lo = vi(l, stdx::vector_aligned);
+    hi = vi(h, stdx::vector_aligned);
+  };
+  row_pair(r0, e0, p00, p10);
+  row_pair(r1, e1, p01, p11);
+#else
+  p00 = vgather(base, row0 + x0), p10 = vgather(base, row0 + x1);
+  p01 = vgather(base, row1 + x0), p11 = vgather(base, row1 + x1);
+#endif
+}
+
+/// The same 4 bilinear texels when every lane's footprint lies in one window of 4 rows x 16 texels
+/// of one level (w x h texels, w >= 16): the window starts at lane 0's row minus one and at its
+/// column minus 7, moved inside the level, and its rows are 4 vector loads (rows outside the level
+/// are never loaded: no lane indexes them). Each texel vector is then two 32-entry permutes (rows 0-1
+/// and 2-3 of the window) and a blend, instead of two 64-bit gathers: fewer micro-operations. About
+/// 3 batches in 4 of the Toolkit's 32² normalization cube map take it (16 lanes of neighbouring
+/// quads, a few texels apart on one face), and about half of a magnified 2D texture's in the
+/// specular wall and torus. The texels are the ones the gathers
+/// would fetch, so nothing changes in the result. False (nothing written) when some lane lies
+/// outside the window or on another face (offset), and without AVX-512.
+CGT_INLINE bool vwindow_bilinear(const int32_t* base, int w, int h, vi off, vi x0, vi x1, vi y0, vi y1, vi& p00,
+                                 vi& p10, vi& p01, vi& p11) {
+#if defined(__AVX512F__)
+  if (w < 16) return false;
+  const __mmask16 all = 0xFFFF;
+  alignas(64) int32_t o[kW], a0[kW], a1[kW], b0[kW], b1[kW];
+  off.copy_to(o, stdx::vector_aligned);
+  const __m512i vo = _mm512_load_si512(o);
+  if (_mm512_cmpneq_epi32_mask(vo, _mm512_set1_epi32(o[0])) != 0) return false;  // another face
+  x0.copy_to(a0, stdx::vector_aligned), x1.copy_to(a1, stdx::vector_aligned);
+  y0.copy_to(b0, stdx::vector_aligned), y1.copy_to(b1, stdx::vector_aligned);
+  const int xb = std::clamp(a0[0] - 7, 0, w - 16), yb = b0[0] - 1;
+  const __m512i vxb = _mm512_set1_epi32(xb), vyb = _mm512_set1_epi32(yb);
+  // Window coordinates; a lane outside it has one below 0 (its high bits set) or above 15 (3).
+  const __m512i lx0 = _mm512_maskz_sub_epi32(all, _mm512_load_si512(a0), vxb);
+  const __m512i lx1 = _mm512_maskz_sub_epi32(all, _mm512_load_si512(a1), vxb);
+  const __m512i ly0 = _mm512_maskz_sub_epi32(all, _mm512_load_si512(b0), vyb);
+  const __m512i ly1 = _mm512_maskz_sub_epi32(all, _mm512_load_si512(b1), vyb);
+  if (_mm512_test_epi32_mask(_mm512_or_si512(lx0, lx1), _mm512_set1_epi32(~15)) != 0 ||
+      _mm512_test_epi32_mask(_mm512_or_si512(ly0, ly1), _mm512_set1_epi32(~3)) != 0)
+    return false;
+  __m512i R[4];
+  for (int k = 0; k < 4; ++k) {
+    const int row = yb + k;
+    R[k] = row >= 0 && row < h ? _mm512_loadu_si512(base + o[0] + static_cast<ptrdiff_t>(row) * w + xb)
+                               : _mm512_setzero_si512();
+  }
+  const __m512i one = _mm512_set1_epi32(1), two = _mm512_set1_epi32(2);
+  // Window rows 0-1 as one 32-entry table (index bit 4: row 1), rows 2-3 as another; bit 1 of the
+  // window row picks the table.
+  const auto fetch = [&](__m512i lx, __m512i ly) {
+    const __m512i idx = _mm512_or_si512(lx, _mm512_maskz_slli_epi32(all, _mm512_and_si512(ly, one), 4));
+    const __m512i lo = _mm512_maskz_permutex2var_epi32(all, R[0], idx, R[1]);
+    const __m512i hi = _mm512_maskz_permutex2var_epi32(all, R[2], idx, R[3]);
+    alignas(64) int32_t r[kW];
+    _mm512_store_si512(r, _mm512_mask_blend_epi32(_mm512_test_epi32_mask(ly, two), lo, hi));
+    return vi(r, stdx::vector_aligned);
+  };
+  p00 = fetch(lx0, ly0), p10 = fetch(lx1, ly0), p01 = fetch(lx0, ly1), p11 = fetch(lx1, ly1);
+  return true;
+#else
+  (void)base, (void)w, (void)h, (void)off, (void)x0, (void)x1, (void)y0, (void)y1;
+  (void)p00, (void)p10, (void)p01, (void)p11;
+  return false;
+#endif
+}
+
+/// Channel c of packed texels (r | g << 8 | b << 16 | a << 24) as its byte, and as byte / 255.0f.
+/// With AVX-512 the quotient comes without a division, in one multiply and one fused
+/// multiply-add: fma(x, hi, x * lo), 1/255 split into two floats (hi = 1/255 rounded to float, lo
+/// the float nearest the rest 1/255 − hi). x * hi is exact inside the fma and x * lo is off by far
+/// less than the distance of any x / 255 from a rounding midpoint (its binary digits repeat x's 8
+/// bits, so it is never near one), so the one rounding gives the correctly rounded x / 255 for
+/// every byte (the plain product x * hi does not, for 126 of them); SamplerFast's
+/// EveryByteDecodesAsItsDivisionBy255 checks all 256. Two operations, where a 16-lane division
+/// costs several times more, and a bilinear RGB8 lookup decodes 12 channels. (The earlier form,
+/// q = x * hi corrected by q + (x − 255 q) * hi, is also exact and takes three.)
+CGT_INLINE vi vbyte(vi p, int c) { return (p >> (8 * c)) & 255; }
+CGT_INLINE vf vunorm8(vi p, int c) {
+  const vf x = stdx::static_simd_cast<vf>(vbyte(p, c));
+#if defined(__AVX512F__)
+  alignas(64) float a[kW];
+  x.copy_to(a, stdx::vector_aligned);
+  constexpr float kHi = static_cast<float>(1.0 / 255.0);
+  constexpr float kLo = static_cast<float>(1.0 / 255.0 - static_cast<double>(kHi));
+  const __m512 vx = _mm512_load_ps(a);
+  const __m512 hi = _mm512_set1_ps(kHi), lo = _mm512_set1_ps(kLo);
+  _mm512_store_ps(a, _mm512_fmadd_ps(vx, hi, _mm512_mul_ps(vx, lo)));
+  return vf(a, stdx::vector_aligned);
+#else
+  return x / 255.0f;
+#endif
+}
+
+/// One level slot per lane: the level's size and offset. Broadcast when every lane has the same
+/// slot (a 2D texture's usual case: one level for the 4 quads of a batch); when only the level is
+/// the same (a cube's usual case: lanes on different faces of one size) only the offset is
+/// gathered; everything is gathered otherwise.
+struct SlotInfo {
+  vi off, w, h;
+  vf fw, fh, iw, ih;
+  int w0 = 0, h0 = 0;  ///< every lane's level size, when it is one (else 0)
+  /// Lanes at per-lane offsets into levels of slot k's size.
+  SlotInfo(const PackedLevels& T, vi offsets, int k)
+      : off(offsets), w(T.w[k]), h(T.h[k]), fw(T.fw[k]), fh(T.fh[k]), iw(T.iw[k]), ih(T.ih[k]), w0(T.w[k]),
+        h0(T.h[k]) {}
+  SlotInfo(const PackedLevels& T, const int32_t* slot, bool uniform_slot, bool uniform_size) {
+    const int k = slot[0];
+    if (uniform_size) w0 = T.w[k], h0 = T.h[k];
+    if (uniform_slot) {
+      off = T.off[k];
+    } else {
+      off = vgather(T.off, vi(slot, stdx::vector_aligned));
+    }
+    if (uniform_size) {
+      w = T.w[k], h = T.h[k];
+      fw = T.fw[k], fh = T.fh[k], iw = T.iw[k], ih = T.ih[k];
+    } else {
+      const vi sl(slot, stdx::vector_aligned);
+      w = vgather(T.w, sl), h = vgather(T.h, sl);
+      fw = vgather(T.fw, sl), fh = vgather(T.fh, sl), iw = vgather(T.iw, sl), ih = vgather(T.ih, sl);
+    }
+  }
+};
+
+/// Per-level accumulator: float values (Exact) or 8.16 fixed-point codes (Hardware).
+template <bool kHw> using FastAcc = std::conditional_t<kHw, vu, vf>;
+
+/// One level per lane, LINEAR or NEAREST for all 16 lanes; r[c] for c < NC. kInUnit: the
+/// coordinates are known to lie in [0, 1] (a cube face's, from vselect_face), where sanitize()
+/// changes nothing.
+template <int NC, bool kHw, Wrap WS, Wrap WT, bool kLin, bool kInUnit = false>
+CGT_INLINE void fast_pass(const int32_t* tex, const SlotInfo& L, vf s, vf t, FastAcc<kHw> (&r)[4]) {
+  if constexpr (!kInUnit) {
+    s = vsanitize(s);
+    t = vsanitize(t);
+  }
+  if constexpr (kLin) {
+    const vf u = s * L.fw - 0.5f, v = t * L.fh - 0.5f;
+    const vf fu = vfloor(u), fv = vfloor(v);
+    const vf a = u - fu, b = v - fv;
+    const vi x0 = vwrap<WS>(fu, L.fw, L.iw), y0 = vwrap<WT>(fv, L.fh, L.ih);
+    const vi x1 = vwrap_next<WS>(fu, x0, L.w, L.fw), y1 = vwrap_next<WT>(fv, y0, L.h, L.fh);
+    vi p00, p10, p01, p11;
+    if (!vwindow_bilinear(tex, L.w0, L.h0, L.off, x0, x1, y0, y1, p00, p10, p01, p11))
+      vgather_bilinear(tex, L.off + y0 * L.w, L.off + y1 * L.w, x0, x1, p00, p10, p01, p11);
+    if constexpr (kHw) {
+      const vu a1 = stdx::static_simd_cast<vu>(stdx::static_simd_cast<vi>(a * 256.0f + 0.5f));
+      const vu b1 = stdx::static_simd_cast<vu>(stdx::static_simd_cast<vi>(b * 256.0f + 0.5f));
+      const vu a0 = 256u - a1, b0 = 256u - b1;
+      for (int c = 0; c < NC; ++c) {
+        const vu lo = stdx::static_simd_cast<vu>(vbyte(p00, c)) * a0 + stdx::static_simd_cast<vu>(vbyte(p10, c)) * a1;
+        const vu hi = stdx::static_simd_cast<vu>(vbyte(p01, c)) * a0 + stdx::static_simd_cast<vu>(vbyte(p11, c)) * a1;
+        r[c] = lo * b0 + hi * b1;
+      }
+    } else {
+      const vf w00 = (1.0f - a) * (1.0f - b), w10 = a * (1.0f - b), w01 = (1.0f - a) * b, w11 = a * b;
+      for (int c = 0; c < NC; ++c)
+        r[c] = w00 * vunorm8(p00, c) + w10 * vunorm8(p10, c) + w01 * vunorm8(p01, c) + w11 * vunorm8(p11, c);
+    }
+  } else {
+    const vi x = vwrap<WS>(vfloor(s * L.fw), L.fw, L.iw);
+    const vi y = vwrap<WT>(vfloor(t * L.fh), L.fh, L.ih);
+    const vi p = vgather(tex, L.off + y * L.w + x);
+    for (int c = 0; c < NC; ++c) {
+      if constexpr (kHw) r[c] = stdx::static_simd_cast<vu>(vbyte(p, c)) << 16;
+      else r[c] = vunorm8(p, c);
+    }
+  }
+}
+
+/// Whether quad_lambda without a bias gives 0 for each of the 4 quads of 16 lanes (rho <= 1 or
+/// NaN: magnified), from its differences 16 lanes at once (each lane its quad's). Without the
+/// square roots: for a float X >= 0, sqrt(X) > 1 exactly when X > 1 + 2^-23 (sqrt(1 + 2^-23)
+/// rounds to 1, sqrt(1 + 2^-22) to 1 + 2^-23), so with rx = sqrt(X), ry = sqrt(Y) and
+/// rho = std::max(rx, ry) (rx when rx is NaN or ry is), rho > 1 exactly when X is not NaN and
+/// X > 1 + 2^-23 or Y > 1 + 2^-23. Without AVX-512: false, and lane_lambdas decides.
+CGT_INLINE bool quads_magnified(const float* s, const float* t, float w0, float h0) {
+#if defined(__AVX512F__)
+  const __mmask16 all = 0xFFFF;
+  const __m512i i0 = _mm512_set_epi32(12, 12, 12, 12, 8, 8, 8, 8, 4, 4, 4, 4, 0, 0, 0, 0);
+  const __m512i i1 = _mm512_maskz_add_epi32(all, i0, _mm512_set1_epi32(1));
+  const __m512i i2 = _mm512_maskz_add_epi32(all, i0, _mm512_set1_epi32(2));
+  const __m512 vs = _mm512_loadu_ps(s), vt = _mm512_loadu_ps(t);
+  const __m512 s0 = _mm512_maskz_permutexvar_ps(all, i0, vs), t0 = _mm512_maskz_permutexvar_ps(all, i0, vt);
+  const __m512 vw = _mm512_set1_ps(w0), vh = _mm512_set1_ps(h0);
+  const __m512 dudx = _mm512_mul_ps(_mm512_sub_ps(_mm512_maskz_permutexvar_ps(all, i1, vs), s0), vw);
+  const __m512 dvdx = _mm512_mul_ps(_mm512_sub_ps(_mm512_maskz_permutexvar_ps(all, i1, vt), t0), vh);
+  const __m512 dudy = _mm512_mul_ps(_mm512_sub_ps(_mm512_maskz_permutexvar_ps(all, i2, vs), s0), vw);
+  const __m512 dvdy = _mm512_mul_ps(_mm512_sub_ps(_mm512_maskz_permutexvar_ps(all, i2, vt), t0), vh);
+  const __m512 x = _mm512_add_ps(_mm512_mul_ps(dudx, dudx), _mm512_mul_ps(dvdx, dvdx));
+  const __m512 y = _mm512_add_ps(_mm512_mul_ps(dudy, dudy), _mm512_mul_ps(dvdy, dvdy));
+  const __m512 edge = _mm512_set1_ps(0x1.000002p0f);  // 1 + 2^-23
+  const __mmask16 minified = static_cast<__mmask16>(
+      _mm512_cmp_ps_mask(x, x, _CMP_ORD_Q) &
+      (_mm512_cmp_ps_mask(x, edge, _CMP_GT_OQ) | _mm512_cmp_ps_mask(y, edge, _CMP_GT_OQ)));
+  return minified == 0;
+#else
+  (void)s, (void)t, (void)w0, (void)h0;
+  return false;
+#endif
+}
+
+/// select_face on 16 lanes: the same comparisons and operations per lane, without branches.
+/// face_index the face, fs and ft the face coordinates.
+CGT_INLINE void vselect_face(vf x, vf y, vf z, vi& face_index, vf& fs, vf& ft) {
+  const auto nan = !(x == x) || !(y == y) || !(z == z);
+  const vf ax = stdx::abs(x), ay = stdx::abs(y), az = stdx::abs(z);
+  const auto zs = az >= ax && az >= ay;
+  const auto ys = !zs && ay >= ax;
+  const auto xs = !zs && !ys;
+  // X faces (the default), then Y, then Z overwrite.
+  vf face = 1.0f, ma = ax, sc = z, tc = -y;
+  where(xs && x >= 0.0f, face) = 0.0f;
+  where(xs && x >= 0.0f, sc) = -z;
+  where(ys, face) = 3.0f;
+  where(ys && y >= 0.0f, face) = 2.0f;
+  where(ys, ma) = ay;
+  where(ys, sc) = x;
+  where(ys, tc) = -z;
+  where(ys && y >= 0.0f, tc) = z;
+  where(zs, face) = 5.0f;
+  where(zs && z >= 0.0f, face) = 4.0f;
+  where(zs, ma) = az;
+  where(zs, sc) = -x;
+  where(zs && z >= 0.0f, sc) = x;
+  where(zs, tc) = -y;
+  fs = 0.5f * (sc / ma + 1.0f), ft = 0.5f * (tc / ma + 1.0f);
+  where(!(fs == fs), fs) = 0.5f;
+  where(!(ft == ft), ft) = 0.5f;
+  const auto centre = nan || ma == 0.0f;
+  where(centre, face) = 4.0f;
+  where(centre, fs) = 0.5f;
+  where(centre, ft) = 0.5f;
+  face_index = stdx::static_simd_cast<vi>(face);
+}
+
+/// Add n lookups and their texel fetches to this thread's counters of the unit (pipeline/counters.h).
+CGT_INLINE void count(int unit, int n, uint64_t texels) {
+  if (unit < 0 || unit >= cgp::TextureCounters::kUnits) return;
+  auto& ctr = cgp::thread_texture_counters();
+  ctr.calls[unit] += static_cast<uint64_t>(n);
+  ctr.texels[unit] += texels;
+}
+
+CGT_INLINE bool quads_magnified(vf s, vf t, float w0, float h0) {
+  alignas(64) float a[kW], b[kW];
+  s.copy_to(a, stdx::vector_aligned);
+  t.copy_to(b, stdx::vector_aligned);
+  return quads_magnified(a, b, w0, h0);
+}
+
+/// NormalizeMethod::Math with MathNormalize::Float on 16 lanes, range-compressed: rgba =
+/// (0.5 n + 0.5, 1) with n = v * (1 / sqrt(dot(v, v))), the zero vector giving n = 0.
+CGT_INLINE void math_normalize16(vf x, vf y, vf z, vf (&rgba)[4]) {
+  const vf d = x * x + y * y + z * z;
+  const vf inv = 1.0f / vsqrt(d);
+  vf nx = x * inv, ny = y * inv, nz = z * inv;
+  const auto zero = d == 0.0f;
+  where(zero, nx) = 0.0f;
+  where(zero, ny) = 0.0f;
+  where(zero, nz) = 0.0f;
+  rgba[0] = 0.5f * nx + 0.5f;
+  rgba[1] = 0.5f * ny + 0.5f;
+  rgba[2] = 0.5f * nz + 0.5f;
+  rgba[3] = 1.0f;
+}
+
+/// One bilinear level-0 lookup of 16 lanes with both wraps REPEAT (power-of-two sizes) or both
+/// CLAMP_TO_EDGE, in exact precision: fast_pass's linear case, RGB8 alpha 1.
+template <bool kInUnit>
+CGT_INLINE void level0_linear(const int32_t* tex, const SlotInfo& info, bool repeat, bool rgba8, vf s, vf t,
+                              vf (&rgba)[4]) {
+  constexpr Wrap R = Wrap::Repeat, C = Wrap::ClampToEdge;
+  if (repeat) fast_pass<4, false, R, R, true, kInUnit>(tex, info, s, t, rgba);
+  else fast_pass<4, false, C, C, true, kInUnit>(tex, info, s, t, rgba);
+  if (!rgba8) rgba[3] = 1.0f;
+}
+
+// ---- inline entry points (programs/cg.h) ------------------------------------------------------
+//
+// tex2D and texCUBE on one batch of 16 lanes (4 whole quads) for the cases the Chapter 8 scenes
+// spend their time in, so that a fragment program's batch loop (flattened in pipeline/raster.h)
+// holds the lookup itself: no call, no spill of the program's live vectors around it, no copy of
+// the coordinates and results through memory. Each takes exactly the path, and so gives exactly
+// the bits and the counts, that sample2D / sampleCube take for the same 16 lanes; the tests check
+// that. False, with nothing done, for every other case: the caller then calls sample2D /
+// sampleCube.
+
+/// tex2D: RGB8 / RGBA8, exact precision, LINEAR magnification, wraps REPEAT (power-of-two sizes)
+/// or CLAMP_TO_EDGE on both axes, and the 4 quads magnified (or no level of detail at all): the
+/// bilinear level-0 lookup.
+CGT_INLINE bool sample2D_inline(const Sampler2D& sp, vf s, vf t, vf (&rgba)[4]) {
+  const Texture2D* tex = sp.texture;
+  const SamplerState& st = sp.state;
+  if (tex == nullptr || tex->levels() == 0 || st.precision != Precision::Exact || st.srgb ||
+      !filter_is_linear(st.mag_filter))
+    return false;
+  const std::vector<uint32_t>& packed = tex->packed();  // empty unless RGB8 / RGBA8
+  if (packed.empty()) return false;
+  const PackedLevels& T = tex->packed_levels();
+  const bool repeat = st.wrap_s == Wrap::Repeat && st.wrap_t == Wrap::Repeat;
+  if (!(repeat && T.pow2) && !(st.wrap_s == Wrap::ClampToEdge && st.wrap_t == Wrap::ClampToEdge)) return false;
+  if (needs_lod(st, std::min(tex->levels(), kMaxLevels)) &&
+      !(st.lod_bias == 0.0f && quads_magnified(s, t, T.fw[0], T.fh[0])))
+    return false;
+  const SlotInfo level0(T, vi(T.off[0]), 0);
+  level0_linear<false>(reinterpret_cast<const int32_t*>(packed.data()), level0, repeat,
+                       tex->format() == Format::RGBA8, s, t, rgba);
+  count(sp.unit, kW, 4 * kW);
+  return true;
+}
+
+/// texCUBE: math normalize in float (NormalizeMethod::Math, MathNormalize::Float), or a cube
+/// texture in RGB8 / RGBA8, exact precision, not seamless, LINEAR magnification, CLAMP_TO_EDGE,
+/// without level of detail (one level, or no mip selection and LINEAR minification too), no
+/// renormalize: the normalization cube map's lookup.
+CGT_INLINE bool sampleCube_inline(const SamplerCube& sp, vf x, vf y, vf z, vf (&rgba)[4]) {
+  if (sp.method == NormalizeMethod::Math && sp.math == 0) {
+    math_normalize16(x, y, z, rgba);
+    count(sp.unit, kW, 0);
+    return true;
+  }
+  const TextureCube* cube = sp.texture;
+  const SamplerState& st = sp.state;
+  if (sp.method != NormalizeMethod::CubeMap || cube == nullptr || sp.renormalize || st.seamless ||
+      st.precision != Precision::Exact || st.srgb || !filter_is_linear(st.mag_filter) ||
+      st.wrap_s != Wrap::ClampToEdge || st.wrap_t != Wrap::ClampToEdge)
+    return false;
+  const std::vector<uint32_t>& packed = cube->packed();  // empty unless every face is RGB8 / RGBA8
+  const int levels = cube->face(0).levels();
+  if (levels == 0 || packed.empty() || needs_lod(st, std::min(levels, kMaxLevels))) return false;
+  const PackedLevels& T = cube->packed_levels();
+  const int32_t off0 = T.off[0], stride = T.off[kMaxLevels] - T.off[0];
+  bool strided = true;
+  for (int f = 1; f < 6; ++f) strided = strided && T.off[f * kMaxLevels] == off0 + f * stride;
+  vi face;
+  vf s, t;
+  vselect_face(x, y, z, face, s, t);
+  const SlotInfo info(T, strided ? off0 + face * stride : vgather(T.off, face * kMaxLevels), 0);
+  // vselect_face's s and t lie in [0, 1]: |sc|, |tc| <= |ma|, and NaN, 0 and inf/inf give 0.5.
+  level0_linear<true>(reinterpret_cast<const int32_t*>(packed.data()), info, false, cube->format() == Format::RGBA8,
+                      s, t, rgba);
+  count(sp.unit, kW, 4 * kW);
+  return true;
+}
+
+}  // namespace tex::fast
