@@ -6,6 +6,7 @@ cgpipe_add_test(test_textures
   test_image_io.cpp
   normalizers_test.cpp
   test_sampler_fast.cpp
+  test_sampler_inline.cpp
 )
 target_link_libraries(test_textures PRIVATE cgpipe_textures)
 

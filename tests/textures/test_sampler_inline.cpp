@@ -1,0 +1,249 @@
+// The inline 16-lane lookups (textures/sampler_fast.h, called by cg::tex2D / cg::texCUBE on
+// SimdLanes<16>) against the call they stand in for: where they apply, the same bits and the same
+// counts (lookups and texel fetches) as tex::sample2D / tex::sampleCube on the same 16 lanes;
+// where they do not, nothing done, so that the caller's call answers. They must apply to the
+// Chapter 8 scenes' lookups (a magnified mipmapped RGB8 normal map, the normalization cube map,
+// math normalize): otherwise the scenes silently lose their fast path.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "pipeline/counters.h"
+#include "textures/normalizers.h"
+#include "textures/normalmap.h"
+#include "textures/normcube.h"
+#include "textures/sampler_fast.h"
+#include "textures/texture.h"
+
+namespace {
+
+using tex::Filter;
+using tex::Precision;
+using tex::Wrap;
+using tex::simd16::kW;
+using tex::simd16::vf;
+
+constexpr int kUnit = 5;
+
+struct Counts {
+  uint64_t calls, texels;
+};
+Counts counts() {
+  const auto& c = cgp::thread_texture_counters();
+  return {c.calls[kUnit], c.texels[kUnit]};
+}
+
+vf load(const float* p) { return vf(p, std::experimental::element_aligned); }
+
+/// Whether the inline lookup answered; if it did, its bits and counts equal the call's.
+bool check_2d(const tex::Sampler2D& smp, const float* s, const float* t) {
+  vf r[4];
+  const Counts c0 = counts();
+  const bool taken = tex::fast::sample2D_inline(smp, load(s), load(t), r);
+  const Counts c1 = counts();
+  if (!taken) {
+    EXPECT_EQ(c1.calls, c0.calls) << "declined, yet counted";
+    return false;
+  }
+  alignas(64) float want[4 * kW];
+  tex::sample2D(smp, s, t, kW, want);
+  const Counts c2 = counts();
+  EXPECT_EQ(c1.calls - c0.calls, c2.calls - c1.calls);
+  EXPECT_EQ(c1.texels - c0.texels, c2.texels - c1.texels);
+  for (int c = 0; c < 4; ++c)
+    for (int i = 0; i < kW; ++i) {
+      const float got = r[c][i];
+      if (std::memcmp(&got, &want[c * kW + i], 4) != 0) {
+        ADD_FAILURE() << "channel " << c << " lane " << i << ": inline " << got << ", call " << want[c * kW + i]
+                      << " (s " << s[i] << ", t " << t[i] << ")";
+        return true;
+      }
+    }
+  return true;
+}
+
+bool check_cube(const tex::SamplerCube& smp, const float* x, const float* y, const float* z) {
+  vf r[4];
+  const Counts c0 = counts();
+  const bool taken = tex::fast::sampleCube_inline(smp, load(x), load(y), load(z), r);
+  const Counts c1 = counts();
+  if (!taken) {
+    EXPECT_EQ(c1.calls, c0.calls) << "declined, yet counted";
+    return false;
+  }
+  alignas(64) float want[4 * kW];
+  tex::sampleCube(smp, x, y, z, kW, want);
+  const Counts c2 = counts();
+  EXPECT_EQ(c1.calls - c0.calls, c2.calls - c1.calls);
+  EXPECT_EQ(c1.texels - c0.texels, c2.texels - c1.texels);
+  for (int c = 0; c < 4; ++c)
+    for (int i = 0; i < kW; ++i) {
+      const float got = r[c][i];
+      if (std::memcmp(&got, &want[c * kW + i], 4) != 0) {
+        ADD_FAILURE() << "channel " << c << " lane " << i << ": inline " << got << ", call " << want[c * kW + i]
+                      << " (" << x[i] << ", " << y[i] << ", " << z[i] << ")";
+        return true;
+      }
+    }
+  return true;
+}
+
+/// 4 quads at random places; `step` (in texture coordinates) apart inside each quad, so rho =
+/// step * size: magnified below 1 / size. One lane in 8 of the wild batches is a special value.
+void quads(std::mt19937& rng, float step, bool wild, float (&s)[kW], float (&t)[kW]) {
+  std::uniform_real_distribution<float> u(-3.0f, 3.0f);
+  const float special[] = {0.0f, -0.0f, 1.0f, 1e7f, -1e30f, std::numeric_limits<float>::quiet_NaN(),
+                           std::numeric_limits<float>::infinity(), 0.5f / 64, 63.5f / 64, 4e18f};
+  for (int q = 0; q < kW; q += 4) {
+    const float s0 = u(rng), t0 = u(rng);
+    s[q] = s0, t[q] = t0;
+    s[q + 1] = s0 + step, t[q + 1] = t0;
+    s[q + 2] = s0, t[q + 2] = t0 + step;
+    s[q + 3] = s0 + step, t[q + 3] = t0 + step;
+  }
+  if (wild)
+    for (int i = 0; i < kW; ++i)
+      if (rng() % 8 == 0) (rng() % 2 ? s[i] : t[i]) = special[rng() % (sizeof(special) / sizeof(float))];
+}
+
+tex::Texture2D random_texture(std::mt19937& rng, tex::Format f, int w, int h, bool mips) {
+  std::vector<uint8_t> d(static_cast<size_t>(w) * static_cast<size_t>(h) * static_cast<size_t>(tex::bytes_per_texel(f)));
+  for (auto& b : d) b = static_cast<uint8_t>(rng());
+  tex::Texture2D t(f, w, h, d);
+  if (mips) t.generate_mipmaps();
+  return t;
+}
+
+const Filter kFilters[] = {Filter::Nearest, Filter::Linear, Filter::NearestMipmapNearest, Filter::LinearMipmapNearest,
+                           Filter::NearestMipmapLinear, Filter::LinearMipmapLinear};
+
+TEST(SamplerInline, Matches2DCallWhereItApplies) {
+  std::mt19937 rng(31);
+  std::vector<tex::Texture2D> texs;
+  texs.push_back(tex::make_normal_map(tex::brick_height_field(128), {}, tex::Format::RGB8));  // the scenes' map
+  texs.push_back(random_texture(rng, tex::Format::RGBA8, 32, 16, true));
+  texs.push_back(random_texture(rng, tex::Format::RGB8, 24, 12, true));   // non-power-of-two
+  texs.push_back(random_texture(rng, tex::Format::RGB8, 64, 64, false));  // one level
+  texs.push_back(random_texture(rng, tex::Format::RGB16, 16, 16, true));  // not packed
+  int taken = 0, declined = 0;
+  for (size_t k = 0; k < texs.size(); ++k)
+    for (Filter minf : kFilters)
+      for (Filter magf : {Filter::Nearest, Filter::Linear})
+        for (Wrap ws : {Wrap::Repeat, Wrap::ClampToEdge, Wrap::MirroredRepeat})
+          for (Wrap wt : {Wrap::Repeat, Wrap::ClampToEdge})
+            for (Precision p : {Precision::Exact, Precision::Hardware})
+              for (int batch = 0; batch < 6; ++batch) {
+                tex::Sampler2D smp{.texture = &texs[k], .unit = kUnit};
+                smp.state = {.min_filter = minf, .mag_filter = magf, .wrap_s = ws, .wrap_t = wt, .precision = p};
+                smp.state.srgb = batch == 5 && k == 0;
+                smp.state.lod_bias = batch == 4 ? 2.0f : 0.0f;  // magnified quads made minified
+                // Magnified (batches 0, 1, 4, 5), rho exactly 1 (2: magnified too), minified (3).
+                const float size = static_cast<float>(texs[k].width(0));
+                const float step = batch == 2 ? 1.0f / size : batch == 3 ? 3.0f / size : 0.4f / size;
+                alignas(64) float s[kW], t[kW];
+                quads(rng, step, batch == 1, s, t);
+                const bool inline_ok = check_2d(smp, s, t);
+                if (HasFailure()) return;
+                (inline_ok ? taken : declined)++;
+                // The cases it must decline: nothing but exact, packed, bilinear magnification.
+                const bool packed = k != 4, wraps_ok = (ws == Wrap::Repeat && wt == Wrap::Repeat && k != 2) ||
+                                                       (ws == Wrap::ClampToEdge && wt == Wrap::ClampToEdge);
+                if (!packed || !wraps_ok || p != Precision::Exact || magf != Filter::Linear || smp.state.srgb) {
+                  EXPECT_FALSE(inline_ok);
+                }
+                // ... and the Chapter 8 normal map's: magnified quads, mipmapped, repeat, exact.
+                if (k == 0 && wraps_ok && p == Precision::Exact && magf == Filter::Linear && batch == 0) {
+                  EXPECT_TRUE(inline_ok) << tex::to_string(minf) << " batch " << batch;
+                }
+                // Minified quads of a mipmapped texture need a level of detail: the call.
+                if (batch == 3 && k != 3 && minf != Filter::Linear) {
+                  EXPECT_FALSE(inline_ok);
+                }
+                if (HasFailure()) return;
+              }
+  EXPECT_GT(taken, 100);
+  EXPECT_GT(declined, 1000);
+}
+
+TEST(SamplerInline, MatchesCubeCallWhereItApplies) {
+  std::mt19937 rng(37);
+  const tex::TextureCube normcube = tex::make_normalization_cube(32);  // the Toolkit's
+  std::array<tex::Texture2D, 6> faces;
+  for (auto& f : faces) f = random_texture(rng, tex::Format::RGBA8, 16, 16, true);
+  const tex::TextureCube mipped(faces);
+  std::uniform_real_distribution<float> u(-2.0f, 2.0f);
+  const float special[] = {0.0f, -0.0f, 1.0f, -1.0f, 1e-30f, std::numeric_limits<float>::quiet_NaN(),
+                           std::numeric_limits<float>::infinity(), 1e7f, -3e-8f};
+  int taken = 0;
+  for (const tex::TextureCube* cube : {&normcube, &mipped})
+    for (Filter minf : kFilters)
+      for (Filter magf : {Filter::Nearest, Filter::Linear})
+        for (Precision p : {Precision::Exact, Precision::Hardware})
+          for (Wrap w : {Wrap::ClampToEdge, Wrap::Repeat})
+            for (int variant = 0; variant < 3; ++variant)
+              for (int batch = 0; batch < 4; ++batch) {
+                tex::SamplerCube smp{.texture = cube, .unit = kUnit};
+                smp.state.min_filter = minf;
+                smp.state.mag_filter = magf;
+                smp.state.precision = p;
+                smp.state.wrap_s = smp.state.wrap_t = w;
+                smp.state.seamless = variant == 1;
+                smp.renormalize = variant == 2;
+                alignas(64) float x[kW], y[kW], z[kW];
+                for (int i = 0; i < kW; ++i) {
+                  x[i] = u(rng), y[i] = u(rng), z[i] = u(rng);
+                  const int k = static_cast<int>(rng() % 8);
+                  if (k == 0) x[i] = y[i];  // ties
+                  if (k == 1) z[i] = std::fabs(x[i]) * (rng() % 2 ? 1.0f : -1.0f);
+                  if (k == 2) x[i] = special[rng() % 9], y[i] = special[rng() % 9], z[i] = special[rng() % 9];
+                  if (batch == 0) x[i] = 1.0f + 0.01f * static_cast<float>(i), y[i] *= 0.1f, z[i] *= 0.1f;  // one face
+                }
+                const bool inline_ok = check_cube(smp, x, y, z);
+                if (HasFailure()) return;
+                taken += inline_ok;
+                const bool lod = cube == &mipped && minf != Filter::Nearest && minf != Filter::Linear;
+                const bool applies = variant == 0 && p == Precision::Exact && w == Wrap::ClampToEdge &&
+                                     magf == Filter::Linear && !lod && tex::fast::filter_is_linear(minf);
+                EXPECT_EQ(inline_ok, applies) << tex::to_string(minf) << " / " << tex::to_string(magf) << " variant "
+                                              << variant;
+                if (HasFailure()) return;
+              }
+  EXPECT_GT(taken, 0);
+}
+
+TEST(SamplerInline, MathNormalizeMatchesCall) {
+  std::mt19937 rng(41);
+  std::uniform_real_distribution<float> u(-4.0f, 4.0f);
+  const float special[] = {0.0f, -0.0f, 1e-30f, 1e30f, std::numeric_limits<float>::quiet_NaN(),
+                           std::numeric_limits<float>::infinity(), 1e-20f, 3e19f};
+  for (int math = 0; math <= static_cast<int>(tex::MathNormalize::None); ++math)
+    for (int batch = 0; batch < 20; ++batch) {
+      tex::SamplerCube smp{.method = tex::NormalizeMethod::Math, .math = static_cast<uint8_t>(math), .unit = kUnit};
+      alignas(64) float x[kW], y[kW], z[kW];
+      for (int i = 0; i < kW; ++i) {
+        x[i] = u(rng), y[i] = u(rng), z[i] = u(rng);
+        if (rng() % 6 == 0) x[i] = special[rng() % 8], y[i] = special[rng() % 8], z[i] = special[rng() % 8];
+        if (i == 3) x[i] = y[i] = z[i] = 0.0f;  // the zero vector stays zero
+      }
+      const bool inline_ok = check_cube(smp, x, y, z);
+      if (HasFailure()) return;
+      // Inline only for MathNormalize::Float (0), the scenes' --normalize math; the profiler's
+      // other normalizations go through the call.
+      EXPECT_EQ(inline_ok, math == 0) << "math " << math;
+    }
+  for (tex::NormalizeMethod m : {tex::NormalizeMethod::Reference, tex::NormalizeMethod::None}) {
+    tex::SamplerCube smp{.method = m, .unit = kUnit};
+    alignas(64) float x[kW] = {1.0f}, y[kW] = {}, z[kW] = {};
+    EXPECT_FALSE(check_cube(smp, x, y, z)) << tex::to_string(m);
+  }
+  tex::SamplerCube unbound{.unit = kUnit};  // a cube map method with no texture: the call's (0, 0, 0, 1)
+  alignas(64) float x[kW] = {1.0f}, y[kW] = {}, z[kW] = {};
+  EXPECT_FALSE(check_cube(unbound, x, y, z));
+}
+
+}  // namespace
