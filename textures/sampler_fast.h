@@ -388,22 +388,25 @@ CGT_INLINE void vselect_face(vf x, vf y, vf z, vi& face_index, vf& fs, vf& ft) {
   const auto zs = az >= ax && az >= ay;
   const auto ys = !zs && ay >= ax;
   const auto xs = !zs && !ys;
-  // X faces (the default), then Y, then Z overwrite.
-  vf face = 1.0f, ma = ax, sc = z, tc = -y;
-  where(xs && x >= 0.0f, face) = 0.0f;
-  where(xs && x >= 0.0f, sc) = -z;
-  where(ys, face) = 3.0f;
-  where(ys && y >= 0.0f, face) = 2.0f;
-  where(ys, ma) = ay;
-  where(ys, sc) = x;
-  where(ys, tc) = -z;
-  where(ys && y >= 0.0f, tc) = z;
-  where(zs, face) = 5.0f;
-  where(zs && z >= 0.0f, face) = 4.0f;
-  where(zs, ma) = az;
-  where(zs, sc) = -x;
-  where(zs && z >= 0.0f, sc) = x;
-  where(zs, tc) = -y;
+  // The major axis' coordinate m (x, y or z), ma = |m|, and its side: neg is !(m >= 0), so −0 is
+  // positive and NaN negative, as in select_face (NaN lanes then take the centre below). Then:
+  //   X: face 0 / 1, sc = −z / z, tc = −y;  Y: face 2 / 3, sc = x, tc = z / −z;
+  //   Z: face 4 / 5, sc = x / −x, tc = −y   (for m >= 0 / m < 0; a negation is a sign flip).
+  vf m = x;
+  where(ys, m) = y;
+  where(zs, m) = z;
+  const vf ma = stdx::abs(m);
+  const auto neg = !(m >= 0.0f);
+  vf face = 0.0f;
+  where(ys, face) = 2.0f;
+  where(zs, face) = 4.0f;
+  where(neg, face) += 1.0f;
+  vf sc = x;
+  where(xs, sc) = z;
+  where((xs && !neg) || (zs && neg), sc) = -sc;
+  vf tc = -y;
+  where(ys, tc) = z;
+  where(ys && neg, tc) = -tc;
   fs = 0.5f * (sc / ma + 1.0f), ft = 0.5f * (tc / ma + 1.0f);
   where(!(fs == fs), fs) = 0.5f;
   where(!(ft == ft), ft) = 0.5f;
