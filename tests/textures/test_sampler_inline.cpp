@@ -11,6 +11,8 @@
 #include <cstring>
 #include <limits>
 #include <random>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include "pipeline/counters.h"
@@ -40,6 +42,25 @@ Counts counts() {
 
 vf load(const float* p) { return vf(p, std::experimental::element_aligned); }
 
+/// The inline lookup's r against the call's want (4 channels of kW floats), bit for bit, and the
+/// counts each added (c0 before the inline lookup, c1 between, c2 after the call); `lane(i)`
+/// describes lane i's input.
+template <class Lane>
+void expect_same(const vf (&r)[4], const float* want, const Counts& c0, const Counts& c1, const Counts& c2,
+                 Lane lane) {
+  EXPECT_EQ(c1.calls - c0.calls, c2.calls - c1.calls);
+  EXPECT_EQ(c1.texels - c0.texels, c2.texels - c1.texels);
+  for (int c = 0; c < 4; ++c)
+    for (int i = 0; i < kW; ++i) {
+      const float got = r[c][i];
+      if (std::memcmp(&got, &want[c * kW + i], 4) != 0) {
+        ADD_FAILURE() << "channel " << c << " lane " << i << ": inline " << got << ", call " << want[c * kW + i]
+                      << " (" << lane(i) << ")";
+        return;
+      }
+    }
+}
+
 /// Whether the inline lookup answered; if it did, its bits and counts equal the call's.
 bool check_2d(const tex::Sampler2D& smp, const float* s, const float* t) {
   vf r[4];
@@ -52,18 +73,11 @@ bool check_2d(const tex::Sampler2D& smp, const float* s, const float* t) {
   }
   alignas(64) float want[4 * kW];
   tex::sample2D(smp, s, t, kW, want);
-  const Counts c2 = counts();
-  EXPECT_EQ(c1.calls - c0.calls, c2.calls - c1.calls);
-  EXPECT_EQ(c1.texels - c0.texels, c2.texels - c1.texels);
-  for (int c = 0; c < 4; ++c)
-    for (int i = 0; i < kW; ++i) {
-      const float got = r[c][i];
-      if (std::memcmp(&got, &want[c * kW + i], 4) != 0) {
-        ADD_FAILURE() << "channel " << c << " lane " << i << ": inline " << got << ", call " << want[c * kW + i]
-                      << " (s " << s[i] << ", t " << t[i] << ")";
-        return true;
-      }
-    }
+  expect_same(r, want, c0, c1, counts(), [&](int i) {
+    std::ostringstream o;
+    o << "s " << s[i] << ", t " << t[i];
+    return o.str();
+  });
   return true;
 }
 
@@ -78,18 +92,11 @@ bool check_cube(const tex::SamplerCube& smp, const float* x, const float* y, con
   }
   alignas(64) float want[4 * kW];
   tex::sampleCube(smp, x, y, z, kW, want);
-  const Counts c2 = counts();
-  EXPECT_EQ(c1.calls - c0.calls, c2.calls - c1.calls);
-  EXPECT_EQ(c1.texels - c0.texels, c2.texels - c1.texels);
-  for (int c = 0; c < 4; ++c)
-    for (int i = 0; i < kW; ++i) {
-      const float got = r[c][i];
-      if (std::memcmp(&got, &want[c * kW + i], 4) != 0) {
-        ADD_FAILURE() << "channel " << c << " lane " << i << ": inline " << got << ", call " << want[c * kW + i]
-                      << " (" << x[i] << ", " << y[i] << ", " << z[i] << ")";
-        return true;
-      }
-    }
+  expect_same(r, want, c0, c1, counts(), [&](int i) {
+    std::ostringstream o;
+    o << x[i] << ", " << y[i] << ", " << z[i];
+    return o.str();
+  });
   return true;
 }
 
