@@ -1,13 +1,13 @@
 // Fill-rate benchmarks: full-screen quads through flat-colour and interpolate-only fragment
 // programs, 1024^2 and 2048^2, 1 and 2 threads, Scalar vs Simd lanes; plus a scene of many small
 // depth-tested triangles. Counters: Mfrag/s (rate) and the per-stage milliseconds of FrameStats.
+// And the thread pool's own cost: one parallel_for of empty jobs after an idle gap.
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <cstdlib>
-#include <string>
-#include <vector>
-
 #include <random>
+#include <string>
 #include <vector>
 
 #include "tests/pipeline/simple_programs.h"
@@ -109,6 +109,28 @@ std::vector<int> bench_threads() {
   return out;
 }
 
+/// The pool's round trip: one parallel_for of `jobs` empty jobs, timed alone, after the caller
+/// has been busy for gap_us (the serial part of a frame between two batches: a worker that is
+/// still polling takes the batch at once, one that sleeps must be woken). Args: threads, jobs,
+/// gap_us. Manual time: the gap is not counted.
+void BM_PoolRoundTrip(benchmark::State& state) {
+  using Clock = std::chrono::steady_clock;
+  const int threads = static_cast<int>(state.range(0)), jobs = static_cast<int>(state.range(1));
+  const auto gap = std::chrono::microseconds(state.range(2));
+  cgp::ThreadPool pool(threads);
+  std::vector<int> hit(static_cast<size_t>(jobs));
+  for (auto _ : state) {
+    const auto busy_until = Clock::now() + gap;
+    while (Clock::now() < busy_until) {
+    }
+    const auto t0 = Clock::now();
+    pool.parallel_for(jobs, [&](int i) { hit[static_cast<size_t>(i)] += 1; });
+    state.SetIterationTime(std::chrono::duration<double>(Clock::now() - t0).count());
+  }
+  benchmark::DoNotOptimize(hit.data());
+  state.counters["polls"] = pool.polls() ? 1 : 0;
+}
+
 void fill_args(benchmark::internal::Benchmark* b) {
   for (int size : {1024, 2048})
     for (int threads : bench_threads())
@@ -127,5 +149,11 @@ BENCHMARK(BM_SmallTriangles)
     ->ArgNames({"size", "threads", "simd"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+BENCHMARK(BM_PoolRoundTrip)
+    ->ArgsProduct({{2}, {2, 1024}, {0, 50, 300}})
+    ->ArgNames({"threads", "jobs", "gap_us"})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseManualTime();
 
 BENCHMARK_MAIN();
