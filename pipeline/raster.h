@@ -23,7 +23,6 @@
 #pragma once
 
 #include <algorithm>
-#include <array>
 #include <bit>
 #include <cstdint>
 #include <cstring>
@@ -182,6 +181,24 @@ struct RasterShared {
   /// cleared; with a pending clear, a tile that is clean and not shaded is left as it is.
   uint8_t* clean = nullptr;
 };
+
+/// Row-major 4x4 mask (bit 4*y + x) -> quad-lane order (bit 4*q + l, q = 2*qy + qx, l = 2*ly +
+/// lx). Pixel (x, y) = (2*qx + lx, 2*qy + ly) is bit 8*qy + 4*ly + 2*qx + lx in the one and
+/// 8*qy + 4*qx + 2*ly + lx in the other: bits 1 and 2 of the bit number swap places, so the bits
+/// numbered 2, 3, 10, 11 move up by 2 and those numbered 4, 5, 12, 13 down by 2.
+constexpr unsigned to_quad_order(unsigned m) {
+  return (m & 0xC3C3u) | ((m & 0x0C0Cu) << 2) | ((m & 0x3030u) >> 2);
+}
+/// A bit permutation is known by where it sends each single bit.
+constexpr bool quad_order_moves_each_pixel_to_its_lane() {
+  for (unsigned i = 0; i < 16; ++i) {
+    const unsigned x = i & 3, y = i >> 2;
+    const unsigned lane = 4 * (2 * (y >> 1) + (x >> 1)) + 2 * (y & 1) + (x & 1);
+    if (to_quad_order(1u << i) != 1u << lane) return false;
+  }
+  return true;
+}
+static_assert(quad_order_moves_each_pixel_to_its_lane());
 
 template <class VP, class FP, class L, bool kDepth, bool kDump>
 class TileRaster {
@@ -487,21 +504,6 @@ class TileRaster {
     }
     return depth_block(x, y, qmask, z, [](float, float) { return true; });
 #endif
-  }
-
-  static constexpr unsigned quad_bits(unsigned m, int qx, int qy) {
-    return ((m >> (qy * 4 + qx)) & 3u) | (((m >> ((qy + 1) * 4 + qx)) & 3u) << 2);
-  }
-  /// Two pixel rows (8 bits, row-major) -> their two quads' lanes (quad 0 in bits 0–3, quad 1 in 4–7).
-  static constexpr std::array<uint8_t, 256> kRowPairToQuads = [] {
-    std::array<uint8_t, 256> t{};
-    for (unsigned b = 0; b < 256; ++b) t[b] = static_cast<uint8_t>(quad_bits(b, 0, 0) | quad_bits(b, 2, 0) << 4);
-    return t;
-  }();
-  /// Row-major 4x4 mask (bit 4*y + x) -> quad-lane order (bit 4*q + l): rows 0–1 are quads 0–1,
-  /// rows 2–3 quads 2–3.
-  static unsigned to_quad_order(unsigned m) {
-    return kRowPairToQuads[m & 0xFFu] | static_cast<unsigned>(kRowPairToQuads[(m >> 8) & 0xFFu]) << 8;
   }
 
   /// Perspective-correct varyings of 16 lanes: a0 + (b1*d1 + b2*d2) / (b0*iw0 + b1*iw1 + b2*iw2),
