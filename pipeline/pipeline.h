@@ -303,10 +303,10 @@ class ThreadPool {
   /// The next job of thread t's range (its front; from_back: its last), or −1 when it is empty.
   int take(int t, bool from_back);
   /// How long an idle thread polls before it sleeps on a condition variable: a worker after its
-  /// batch (for the next one), the caller after its jobs (for the workers' last ones). Waking a
-  /// sleeping thread costs about 50 us on a virtual machine; a frame's batches follow each other
-  /// closer than that. No polling when there are more threads than CPUs: it would take a CPU from
-  /// a thread with work.
+  /// batch (for the next one), the caller after its jobs (for the workers' last ones). Sleeping
+  /// made a batch 20–50 us longer on the 2-core development VM (BM_PoolRoundTrip in
+  /// bench/pipeline), and a frame's batches follow each other closer than kSpin. No polling when
+  /// there are more threads than CPUs: it would take a CPU from a thread with work.
   static constexpr auto kSpin = std::chrono::microseconds(200);
   /// Poll until done() or kSpin has passed (false then); spin_ off: false at once.
   template <class Done> bool spin_until(Done done) const;

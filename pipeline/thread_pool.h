@@ -10,8 +10,8 @@
 // batch and per thread, one compare-and-swap per job on the word of the range it comes from (its
 // owner's cache line), and one atomic count of the workers still busy; no lock is taken per tile
 // or per fragment. An idle thread polls for up to ThreadPool::kSpin before it sleeps on a
-// condition variable (a worker for the next batch, the caller for the workers' last jobs): a wake
-// from sleep cost about 50 us per batch on the 2-core development VM, where a frame's batches
+// condition variable (a worker for the next batch, the caller for the workers' last jobs):
+// sleeping made a batch 20–50 us longer on the 2-core development VM, where a frame's batches
 // follow each other closer than that. With more threads than CPUs nobody polls.
 #pragma once
 
