@@ -177,7 +177,10 @@ TEST(ThreadPool, RunsEveryJobExactlyOnce) {
 // missing happens-before between a job's write and the caller's read is reported as a race.
 TEST(ThreadPool, BatchesBackToBackAndAfterIdleGaps) {
   const int cpus = cgp::default_thread_count();
-  for (int threads : {2, 3, cpus, cpus + 1}) {
+  std::vector<int> counts{2, 3, cpus, cpus + 1};  // on 2 CPUs: 2 and 3 once each
+  std::sort(counts.begin(), counts.end());
+  counts.erase(std::unique(counts.begin(), counts.end()), counts.end());
+  for (int threads : counts) {
     if (threads < 2) continue;
     cgp::ThreadPool pool(threads);
     EXPECT_EQ(pool.polls(), threads <= cpus) << threads << " threads, " << cpus << " CPUs";
