@@ -9,8 +9,10 @@
 // for the fragment program, in rasterization order; a batch is flushed when full and at the end
 // of the tile, and may hold quads of several triangles: the quads are written in batch order, so
 // a later triangle's pixel still lands after an earlier one's, and the depth test (done before
-// batching) has already seen the earlier triangle's depth. Quad packing never changes a value:
-// everything a lane computes depends only on its own quad.
+// batching) has already seen the earlier triangle's depth. With 16 lanes, a 4x4 block whose four
+// quads are live is a batch of its own, shaded at once (the packed batch waits, unless it holds
+// a quad of that block: it is then shaded first). Quad packing never changes a value: everything
+// a lane computes depends only on its own quad.
 //
 // Fast paths (the same arithmetic as the plain loops kept for builds without AVX-512, so images
 // are bit-identical whichever path or lane mode runs): a 4x4 block's barycentrics come from one
@@ -210,6 +212,21 @@ class TileRaster {
   using Ctx = std::conditional_t<kDump, DumpCtx<L>, NullCtx>;
   using Tri = SetupTri<K>;
 
+  /// Up to Q quads for one call of the fragment program, in the order they are written.
+  struct Batch {
+    alignas(64) float soa[(K > 0 ? K : 1) * N] = {};  // varyings, soa[f * N + lane]
+    int qx[Q], qy[Q];                                 // each quad's top-left pixel
+    unsigned cov[Q], live[Q];                         // covered / depth-passing lanes, bit l
+    int nq = 0;
+    bool full_block = false;  // exactly one 4x4 block with every pixel live
+    /// Whether a quad of the 4x4 block at (x, y) (both multiples of 4) waits here.
+    bool holds_quad_in(int x, int y) const {
+      for (int q = 0; q < nq; ++q)
+        if ((qx[q] & ~3) == x && (qy[q] & ~3) == y) return true;
+      return false;
+    }
+  };
+
  public:
   TileRaster(const RasterShared<K>& sh, const typename FP::Uniforms& fu, FrameStats& st)
       : sh_(sh), fu_(fu), out_(st), ctx_(make_ctx(sh)) {}
@@ -242,7 +259,7 @@ class TileRaster {
       else if (live_any_) ++st_.tiles_partial;
       else ++st_.tiles_empty;
     }
-    flush();  // the tile's last quads (a batch may hold quads of several triangles)
+    flush(part_);  // the tile's last quads (a batch may hold quads of several triangles)
     out_ += st_;  // counted locally: no cache line shared with other threads' tiles
   }
 
@@ -549,33 +566,39 @@ class TileRaster {
     }
     live_any_ = true;
     if constexpr (Q == 4) {
-      if (nq_ == 0 && (live & 0x000Fu) && (live & 0x00F0u) && (live & 0x0F00u) && (live & 0xF000u)) {
-        // The whole block is one batch: interpolate straight into it.
-        if constexpr (K > 0) interpolate(b, soa_, N);
+      if ((live & 0x000Fu) && (live & 0x00F0u) && (live & 0x0F00u) && (live & 0xF000u)) {
+        // Four live quads: the block is a batch of its own, interpolated straight into it and
+        // shaded now. Quads still waiting in the partial batch are written later, so one in this
+        // block (an earlier triangle's, which this block's passed its depth test against) goes
+        // first.
+        if (part_.nq != 0 && part_.holds_quad_in(x, y)) flush(part_);
+        Batch& w = whole_;
+        if constexpr (K > 0) interpolate(b, w.soa, N);
         for (int q = 0; q < 4; ++q) {
-          qx_[q] = x + (q & 1) * 2;
-          qy_[q] = y + (q >> 1) * 2;
-          cov_[q] = (cov >> (4 * q)) & 0xFu;
-          live_[q] = (live >> (4 * q)) & 0xFu;
+          w.qx[q] = x + (q & 1) * 2;
+          w.qy[q] = y + (q >> 1) * 2;
+          w.cov[q] = (cov >> (4 * q)) & 0xFu;
+          w.live[q] = (live >> (4 * q)) & 0xFu;
         }
-        nq_ = 4;
-        full_block_ = live == 0xFFFFu;
-        flush();
+        w.nq = 4;
+        w.full_block = live == 0xFFFFu;
+        flush(w);
         return;
       }
     }
     alignas(64) float blk[(K > 0 ? K : 1) * 16];
     if constexpr (K > 0) interpolate(b, blk, 16);
+    Batch& p = part_;
     for (int q = 0; q < 4; ++q) {
       const unsigned l = (live >> (4 * q)) & 0xFu;
       if (!l) continue;
       if constexpr (K > 0)
-        for (int f = 0; f < K; ++f) std::memcpy(&soa_[f * N + 4 * nq_], &blk[f * 16 + 4 * q], 4 * sizeof(float));
-      qx_[nq_] = x + (q & 1) * 2;
-      qy_[nq_] = y + (q >> 1) * 2;
-      cov_[nq_] = (cov >> (4 * q)) & 0xFu;
-      live_[nq_] = l;
-      if (++nq_ == Q) flush();
+        for (int f = 0; f < K; ++f) std::memcpy(&p.soa[f * N + 4 * p.nq], &blk[f * 16 + 4 * q], 4 * sizeof(float));
+      p.qx[p.nq] = x + (q & 1) * 2;
+      p.qy[p.nq] = y + (q >> 1) * 2;
+      p.cov[p.nq] = (cov >> (4 * q)) & 0xFu;
+      p.live[p.nq] = l;
+      if (++p.nq == Q) flush(p);
     }
   }
 
@@ -624,10 +647,10 @@ class TileRaster {
       packed[i] = unorm8(col[0][i]) | unorm8(col[1][i]) << 8 | unorm8(col[2][i]) << 16 | unorm8(col[3][i]) << 24;
   }
 
-  /// The 16 packed lanes of the block at (qx_[0], qy_[0]) in quad-lane order, as 4 pixel rows.
-  void write_block(const uint32_t (&packed)[N]) const {
+  /// The 16 packed lanes of the batch's block at (qx[0], qy[0]) in quad-lane order, as 4 pixel rows.
+  void write_block(const Batch& bt, const uint32_t (&packed)[N]) const {
     static_assert(N >= 16);
-    uint8_t* row = sh_.rgba8 + (static_cast<size_t>(qy_[0]) * sh_.W + static_cast<size_t>(qx_[0])) * 4;
+    uint8_t* row = sh_.rgba8 + (static_cast<size_t>(bt.qy[0]) * sh_.W + static_cast<size_t>(bt.qx[0])) * 4;
     const size_t pitch = static_cast<size_t>(sh_.W) * 4;
 #if CGP_RASTER_AVX512
     const __m512i perm = _mm512_setr_epi32(0, 1, 4, 5, 2, 3, 6, 7, 8, 9, 12, 13, 10, 11, 14, 15);
@@ -647,51 +670,51 @@ class TileRaster {
   /// Shade the batched quads and write their live pixels. flatten: the fragment program and every
   /// Cg helper it calls are inlined into the batch loop (GCC 12 otherwise leaves expand, saturate
   /// and the fixed_size simd operators out of line).
-  CGP_FLATTEN void flush() {
-    if (nq_ == 0) return;
+  CGP_FLATTEN void flush(Batch& bt) {
+    if (bt.nq == 0) return;
     if constexpr (Q > 1) {
-      for (int q = nq_; q < Q; ++q) {  // pad with copies of quad 0 (never written)
-        qx_[q] = qx_[0];
-        qy_[q] = qy_[0];
-        cov_[q] = live_[q] = 0;
+      for (int q = bt.nq; q < Q; ++q) {  // pad with copies of quad 0 (never written)
+        bt.qx[q] = bt.qx[0];
+        bt.qy[q] = bt.qy[0];
+        bt.cov[q] = bt.live[q] = 0;
         if constexpr (K > 0)
-          for (int f = 0; f < K; ++f) std::memcpy(&soa_[f * N + 4 * q], &soa_[f * N], 4 * sizeof(float));
+          for (int f = 0; f < K; ++f) std::memcpy(&bt.soa[f * N + 4 * q], &bt.soa[f * N], 4 * sizeof(float));
       }
     }
     typename FP::template Input<L> in;
-    Layout::template fill_input<L>(in, soa_);
+    Layout::template fill_input<L>(in, bt.soa);
     if constexpr (kDump) ctx_.begin_batch();
     const cg::float4_t<L> c = FP::template main<L, Ctx>(in, fu_, ctx_);
     alignas(64) float col[4][N];
     for (int k = 0; k < 4; ++k) cg::store_lanes(c[k], col[k]);
     alignas(64) uint32_t packed[N];  // RGBA8, little-endian byte order r, g, b, a
     pack_rgba8(col, packed);
-    if (Q == 4 && full_block_) {  // one whole 4x4 block, every pixel live: four 16-byte row writes
-      full_block_ = false;
+    if (Q == 4 && bt.full_block) {  // one whole 4x4 block, every pixel live: four 16-byte row writes
+      bt.full_block = false;
       if (!sh_.rgba32f && !kDump) {
         st_.quads += 4;
         st_.fragments_shaded += 16;
         st_.fragments_passed_depth += 16;
-        if constexpr (Q == 4) write_block(packed);
-        nq_ = 0;
+        if constexpr (Q == 4) write_block(bt, packed);
+        bt.nq = 0;
         return;
       }
     }
 
-    for (int q = 0; q < nq_; ++q) {
-      const int nc = std::popcount(cov_[q]);
+    for (int q = 0; q < bt.nq; ++q) {
+      const int nc = std::popcount(bt.cov[q]);
       ++st_.quads;
       st_.fragments_shaded += static_cast<uint64_t>(nc);
       st_.helper_lanes += static_cast<uint64_t>(4 - nc);
-      st_.fragments_passed_depth += static_cast<uint64_t>(std::popcount(live_[q]));
-      const size_t p0 = static_cast<size_t>(qy_[q]) * sh_.W + static_cast<size_t>(qx_[q]);
-      if (live_[q] == 0xFu && !sh_.rgba32f && !kDump) {  // whole quad: two 8-byte row writes
+      st_.fragments_passed_depth += static_cast<uint64_t>(std::popcount(bt.live[q]));
+      const size_t p0 = static_cast<size_t>(bt.qy[q]) * sh_.W + static_cast<size_t>(bt.qx[q]);
+      if (bt.live[q] == 0xFu && !sh_.rgba32f && !kDump) {  // whole quad: two 8-byte row writes
         std::memcpy(sh_.rgba8 + p0 * 4, &packed[q * 4], 8);
         std::memcpy(sh_.rgba8 + (p0 + sh_.W) * 4, &packed[q * 4 + 2], 8);
         continue;
       }
       for (int l = 0; l < 4; ++l) {
-        if (!((live_[q] >> l) & 1u)) continue;
+        if (!((bt.live[q] >> l) & 1u)) continue;
         const int i = q * 4 + l;
         const size_t p = p0 + static_cast<size_t>(l >> 1) * sh_.W + static_cast<size_t>(l & 1);
         std::memcpy(sh_.rgba8 + p * 4, &packed[i], 4);
@@ -701,12 +724,12 @@ class TileRaster {
         }
         if constexpr (kDump) {
           for (const auto& v : sh_.dump->vars)
-            for (int k = 0; k < v.comps; ++k) v.buf->data[p * v.comps + k] = soa_[(v.offset + k) * N + i];
+            for (int k = 0; k < v.comps; ++k) v.buf->data[p * v.comps + k] = bt.soa[(v.offset + k) * N + i];
           ctx_.write(i, p);
         }
       }
     }
-    nq_ = 0;
+    bt.nq = 0;
   }
 
   const RasterShared<K>& sh_;
@@ -721,11 +744,8 @@ class TileRaster {
   alignas(64) int64_t offq_[3][16];   // quad-lane-order pixel offsets (barycentrics)
   alignas(64) int64_t off16_[3][16];  // 4x4-block corner offsets inside a 16x16 block
   int64_t rej_[3], acc_[3];           // rejected() / accepted() corner terms of a 4x4 block
-  int nq_ = 0;
-  bool full_block_ = false;  // the batch is exactly one 4x4 block with every pixel live
-  alignas(64) float soa_[(K > 0 ? K : 1) * N] = {};  // the batch's varyings, soa_[f * N + lane]
-  int qx_[Q], qy_[Q];
-  unsigned cov_[Q], live_[Q];
+  Batch part_;   // quads of partly live 4x4 blocks, packed in rasterization order
+  Batch whole_;  // (16 lanes) one 4x4 block whose four quads are live, shaded at once
 };
 
 }  // namespace cgp::detail

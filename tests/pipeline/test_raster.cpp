@@ -318,6 +318,47 @@ TEST(Order, LaterTrianglesWinInsideOneBatch) {
     }
 }
 
+TEST(Order, AWholeBlockDrawnAfterQuadsWaitingInABatchLandsAfterThem) {
+  // One draw: layer A covers the quad at pixels 4..5 x 4..5 (two triangles) and pixel 12, 12
+  // (one): with 16 lanes these three partly covered quads wait in the packed batch. Then one
+  // triangle of layer B covers the whole 4x4 block 4..7 x 4..7 (four live quads: shaded at once).
+  // B is later, so it wins on 4..5 x 4..5 (the waiting quads of its block are written first), and
+  // A's pixel 12, 12 is still written. With a depth test and B farther, A keeps 4..5 x 4..5.
+  for (cgp::LaneMode lanes : {cgp::LaneMode::Simd, cgp::LaneMode::Scalar})
+    for (int depth_case = 0; depth_case < 3; ++depth_case) {
+      cgp::Framebuffer fb(16, 16, {.depth = true});
+      fb.clear({0, 0, 0, 0}, 1.0f);
+      RasterState st;
+      st.depth_test = depth_case > 0;
+      st.depth_func = CompareFunc::Less;
+      std::vector<testprog::Vertex> v;
+      const auto quad = [&](double x0, double y0, float z, float c) {
+        const F4 col{c, c, c, 1.0f};
+        for (const auto& [x, y] :
+             {std::pair{x0, y0}, {x0 + 2, y0}, {x0 + 2, y0 + 2}, {x0, y0}, {x0 + 2, y0 + 2}, {x0, y0 + 2}})
+          v.push_back(win(fb, x, y, z, 1.0f, col));
+      };
+      quad(4, 4, 0.0f, 0.25f);  // A
+      for (const auto& [x, y] : {std::pair{12.0, 12.0}, {13.5, 12.0}, {12.0, 13.5}})
+        v.push_back(win(fb, x, y, 0.0f, 1.0f, F4{0.25f, 0.25f, 0.25f, 1.0f}));
+      const float zb = depth_case == 2 ? 0.5f : -0.5f;  // B: pixel centres x + y < 16 from (4, 4)
+      for (const auto& [x, y] : {std::pair{4.0, 4.0}, {12.0, 4.0}, {4.0, 12.0}})
+        v.push_back(win(fb, x, y, zb, 1.0f, F4{1.0f, 1.0f, 1.0f, 1.0f}));
+      draw<testprog::InterpFP>(fb, st, v, {}, {}, lanes);
+      SCOPED_TRACE(::testing::Message() << "depth case " << depth_case
+                                        << (lanes == cgp::LaneMode::Simd ? " simd" : " scalar"));
+      const int a = 64, b = 255;  // 0.25 and 1.0 as UNORM8
+      for (int y = 4; y <= 7; ++y)
+        for (int x = 4; x <= 7; ++x) {
+          const bool in_a = x <= 5 && y <= 5;
+          EXPECT_EQ(px(fb, x, y)[0], in_a && depth_case == 2 ? a : b) << "pixel " << x << "," << y;
+        }
+      EXPECT_EQ(px(fb, 12, 12)[0], a);
+      EXPECT_EQ(px(fb, 13, 12)[0], 0);
+      EXPECT_EQ(px(fb, 3, 3)[0], 0);
+    }
+}
+
 TEST(Depth, NearerWinsInEitherOrder) {
   for (bool near_first : {true, false}) {
     cgp::Framebuffer fb(64, 64, {.depth = true});
