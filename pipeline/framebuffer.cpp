@@ -238,6 +238,7 @@ FrameStats& FrameStats::operator+=(const FrameStats& o) {
   clear_tiles_written += o.clear_tiles_written;
   clear_tiles_kept += o.clear_tiles_kept;
   blocks16_empty += o.blocks16_empty;
+  blocks16_hidden += o.blocks16_hidden;
   blocks16_partial += o.blocks16_partial;
   blocks16_full += o.blocks16_full;
   blocks4_empty += o.blocks4_empty;
@@ -304,7 +305,8 @@ std::string FrameStats::to_json() const {
     << "  \"tiles64\": {\"empty\": " << tiles_empty << ", \"partial\": " << tiles_partial
     << ", \"full\": " << tiles_full << "},\n"
     << "  \"clear_tiles\": {\"written\": " << clear_tiles_written << ", \"kept\": " << clear_tiles_kept << "},\n"
-    << "  \"blocks16\": {\"empty\": " << blocks16_empty << ", \"partial\": " << blocks16_partial
+    << "  \"blocks16\": {\"empty\": " << blocks16_empty << ", \"hidden\": " << blocks16_hidden
+    << ", \"partial\": " << blocks16_partial
     << ", \"full\": " << blocks16_full << "},\n"
     << "  \"blocks4\": {\"empty\": " << blocks4_empty << ", \"partial\": " << blocks4_partial
     << ", \"full\": " << blocks4_full << "},\n"

@@ -252,7 +252,9 @@ struct FrameStats {
   /// With a pending clear: tiles it was written into, and tiles that still held exactly its
   /// values from an earlier clear, untouched since, and were left as they were.
   uint64_t clear_tiles_written = 0, clear_tiles_kept = 0;
-  uint64_t blocks16_empty = 0, blocks16_partial = 0, blocks16_full = 0;
+  /// 16x16 blocks per triangle: outside it, behind the depths already stored (every pixel would
+  /// fail a Less / LEqual test: skipped), partly or wholly covered.
+  uint64_t blocks16_empty = 0, blocks16_hidden = 0, blocks16_partial = 0, blocks16_full = 0;
   uint64_t blocks4_empty = 0, blocks4_partial = 0, blocks4_full = 0;
   uint64_t quads = 0, fragments_shaded = 0, helper_lanes = 0, fragments_passed_depth = 0;
   uint64_t texture_calls[8] = {}, texel_fetches[8] = {};
@@ -343,6 +345,9 @@ struct DrawOptions {
   LaneMode lanes = LaneMode::Simd;
   FrameStats* stats = nullptr;  ///< counters are added to it when not null
   DumpBuffers* dumps = nullptr; ///< captures requested buffers when not null
+  /// With a Less or LEqual depth test, skip a triangle's 16x16 blocks that lie wholly behind the
+  /// depths already stored there (the image is the same; off only to compare, as the tests do).
+  bool depth_bounds = true;
 };
 
 /// What an instantiated pipeline does (`cgpipe run … --explain`).

@@ -365,7 +365,8 @@ void Pipeline<VP, FP>::draw(Framebuffer& fb, const RasterState& state, std::span
   detail::DumpShared dump;
   detail::RasterShared<K> sh{&su, target.rgba8, target.rgba32f, depth ? target.depth : nullptr,
                              fb.width(), fb.height(), state.depth_func, state.depth_write,
-                             options.dumps ? &dump : nullptr, target.clear, target.depth, target.clean};
+                             options.dumps ? &dump : nullptr, target.clear, target.depth, target.clean,
+                             options.depth_bounds};
   size_t first_new = 0;
   if (options.dumps) {
     dump.d = options.dumps;
@@ -439,6 +440,8 @@ Explanation Pipeline<VP, FP>::explain(const RasterState& state, const Framebuffe
   if (depth)
     e.stages.push_back(std::string("early depth test (") + detail::to_string(state.depth_func) +
                        (state.depth_write ? ", write on)" : ", write off)"));
+  if (depth && (state.depth_func == CompareFunc::Less || state.depth_func == CompareFunc::LEqual))
+    e.stages.push_back("depth bounds per 16x16 block (a triangle wholly behind the stored depths skips the block)");
   if (Layout::K > 0) e.stages.push_back("perspective-correct interpolation");
   e.stages.push_back("fragment program");
   e.stages.push_back(fb.format().float_color ? "colour write (RGBA8 and RGBA32F)" : "colour write (RGBA8)");

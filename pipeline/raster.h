@@ -5,14 +5,16 @@
 // fully covered blocks skip per-pixel edge tests. A 4x4 block is four 2x2 quads. With a depth
 // test, depth is tested and written per 4x4 block before shading (the programs write no depth and
 // never discard, so early depth gives the same image as late depth) and quads with no passing
-// pixel are not shaded. Quads with a live pixel are packed into batches of N lanes (N/4 quads)
-// for the fragment program, in rasterization order; a batch is flushed when full and at the end
-// of the tile, and may hold quads of several triangles: the quads are written in batch order, so
-// a later triangle's pixel still lands after an earlier one's, and the depth test (done before
-// batching) has already seen the earlier triangle's depth. With 16 lanes, a 4x4 block whose four
-// quads are live is a batch of its own, shaded at once (the packed batch waits, unless it holds
-// a quad of that block: it is then shaded first). Quad packing never changes a value: everything
-// a lane computes depends only on its own quad.
+// pixel are not shaded; with a Less or LEqual test, a 16x16 block that the triangle lies wholly
+// behind (by a bound of the depths stored in it) is skipped before any of that. Quads with a
+// live pixel are packed into batches of N lanes (N/4 quads) for the fragment program, in
+// rasterization order; a batch is flushed when full and at the end of the tile, and may hold
+// quads of several triangles: the quads are written in batch order, so a later triangle's pixel
+// still lands after an earlier one's, and the depth test (done before batching) has already seen
+// the earlier triangle's depth. With 16 lanes, a 4x4 block whose four quads are live is a batch
+// of its own, shaded at once (the packed batch waits, unless it holds a quad of that block: it is
+// then shaded first). Quad packing never changes a value: everything a lane computes depends
+// only on its own quad.
 //
 // Fast paths (the same arithmetic as the plain loops kept for builds without AVX-512, so images
 // are bit-identical whichever path or lane mode runs): a 4x4 block's barycentrics come from one
@@ -26,8 +28,10 @@
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #if defined(__AVX512F__) && defined(__AVX512DQ__) && defined(__AVX512VL__)
 #include <immintrin.h>
 #define CGP_RASTER_AVX512 1
@@ -182,6 +186,7 @@ struct RasterShared {
   /// The framebuffer's per-tile clear state (DrawTarget::clean): 0 for a tile shaded, 1 for one
   /// cleared; with a pending clear, a tile that is clean and not shaded is left as it is.
   uint8_t* clean = nullptr;
+  bool depth_bounds = true;  ///< DrawOptions::depth_bounds
 };
 
 /// Row-major 4x4 mask (bit 4*y + x) -> quad-lane order (bit 4*q + l, q = 2*qy + qx, l = 2*ly +
@@ -238,6 +243,13 @@ class TileRaster {
     const int ty = static_cast<int>(tile / static_cast<uint32_t>(su.tiles_x()));
     const int TX0 = std::max(tx * kTileSize, sc.x0), TX1 = std::min(tx * kTileSize + kTileSize, sc.x1) - 1;
     const int TY0 = std::max(ty * kTileSize, sc.y0), TY1 = std::min(ty * kTileSize + kTileSize, sc.y1) - 1;
+    if constexpr (kDepth) {
+      bounds_ = sh_.depth_bounds && (sh_.func == CompareFunc::Less || sh_.func == CompareFunc::LEqual);
+      // A tile whose pending clear its job has just written holds the clear depth; otherwise the
+      // bounds are read from the depth plane when first needed.
+      std::fill_n(zmax16_, 16, sh_.clear ? sh_.clear->depth : std::numeric_limits<float>::infinity());
+      zstale_ = sh_.clear ? 0u : 0xFFFFu;
+    }
     for (const Tri* const* it = su.bin_begin(tile); it != su.bin_end(tile); ++it) {
       t_ = *it;
       const Tri& t = *t_;
@@ -301,15 +313,20 @@ class TileRaster {
 
   void block16(int bx, int by, bool full_tile) {
     const bool inside = bx >= rx0_ && bx + 15 <= rx1_ && by >= ry0_ && by + 15 <= ry1_;
-    if (inside && (full_tile || accepted(bx, by, 15, 15))) {
+    const bool full = inside && (full_tile || accepted(bx, by, 15, 15));
+    if (!full && !full_tile && rejected(bx, by, 15, 15)) {
+      ++st_.blocks16_empty;
+      return;
+    }
+    if (behind_stored_depth(bx, by)) {
+      ++st_.blocks16_hidden;
+      return;
+    }
+    if (full) {
       ++st_.blocks16_full;
       st_.blocks4_full += 16;
       for (int y = by; y < by + 16; y += 4)
         for (int x = bx; x < bx + 16; x += 4) block4(x, y, 0xFFFFu);
-      return;
-    }
-    if (!full_tile && rejected(bx, by, 15, 15)) {
-      ++st_.blocks16_empty;
       return;
     }
     ++st_.blocks16_partial;
@@ -331,6 +348,90 @@ class TileRaster {
       if (mask == 0xFFFFu) ++st_.blocks4_full;
       else ++st_.blocks4_partial;
       block4(x, y, mask);
+    }
+  }
+
+  // ---- depth bounds per 16x16 block (Less / LEqual) ----
+  // Each 16x16 block of the tile keeps an upper bound of the depths stored in it (zmax16_), and a
+  // triangle whose depth over the whole block is at least that (Less) or above it (LEqual) fails
+  // the test at every pixel: the block is skipped before any coverage or depth work. Writes
+  // under Less / LEqual only lower stored depths, so a bound stays valid after them; the blocks
+  // written since their bound was read (zstale_) have it read again from the depth plane before a
+  // block is let through. Blocks that cross the framebuffer's edge are never skipped.
+  static int block16_index(int bx, int by) {
+    static_assert(kTileSize == 64, "four 16x16 blocks per tile row");
+    return ((by & (kTileSize - 1)) >> 4) * 4 + ((bx & (kTileSize - 1)) >> 4);
+  }
+
+  /// A lower bound of the depth the triangle gives any pixel centre of the 16x16 block at (bx,
+  /// by), as depth_lanes computes it: z0 + b1*dz1 + b2*dz2 in float, b_k = float(E_k + bias_k) *
+  /// inv2A, clamped. The same sum in double at the block's corner (E_k exact in int64, exact in
+  /// double: |E_k| < 2^53) and its slopes over 15 pixels (an affine function is least at a corner
+  /// of the block), less 2^-18 times the sum of the terms' magnitudes: the float evaluation
+  /// rounds 5 times (each within 2^-24 of its result), so it lies far inside that.
+  double depth_lower_bound(int bx, int by) const {
+    const Tri& t = *t_;
+    const double s = t.inv2A;
+    double z = t.z0, zx = 0, zy = 0, mag = std::fabs(static_cast<double>(t.z0));
+    const double dz[3] = {0.0, t.dz1, t.dz2};
+    for (int e = 1; e < 3; ++e) {
+      const double b = static_cast<double>(t.A[e] * bx + t.B[e] * by + t.C[e] + t.bias[e]) * s;
+      const double ax = static_cast<double>(t.A[e]) * s * dz[e], ay = static_cast<double>(t.B[e]) * s * dz[e];
+      z += b * dz[e];
+      zx += ax;
+      zy += ay;
+      mag += std::fabs(b * dz[e]) + 15.0 * (std::fabs(ax) + std::fabs(ay));
+    }
+    const double lo = z + 15.0 * std::min(zx, 0.0) + 15.0 * std::min(zy, 0.0) - 0x1p-18 * mag;
+    // depth_lanes' clamp is monotonic: a bound of the sum clamped bounds the clamped depth.
+    return std::min(std::max(lo, static_cast<double>(sh_.setup->zlo())), static_cast<double>(sh_.setup->zhi()));
+  }
+
+  /// The largest depth stored in the 16x16 block at (bx, by), inside the framebuffer (NaN, which
+  /// no test passes, ignored).
+  float stored_depth_max(int bx, int by) const {
+    const float* row = sh_.depth + static_cast<size_t>(by) * sh_.W + bx;
+    alignas(64) float m[16];
+#if CGP_RASTER_AVX512
+    // max_ps(v, m) is v > m ? v : m: a NaN v leaves m.
+    __m512 a = _mm512_set1_ps(-std::numeric_limits<float>::infinity()), b = a;
+    for (int j = 0; j < 16; j += 2, row += 2 * sh_.W) {
+      a = _mm512_maskz_max_ps(kAll, _mm512_loadu_ps(row), a);
+      b = _mm512_maskz_max_ps(kAll, _mm512_loadu_ps(row + sh_.W), b);
+    }
+    _mm512_store_ps(m, _mm512_maskz_max_ps(kAll, a, b));
+#elif defined(__SSE2__)
+    __m128 a[4];
+    for (auto& v : a) v = _mm_set1_ps(-std::numeric_limits<float>::infinity());
+    for (int j = 0; j < 16; ++j, row += sh_.W)
+      for (int i = 0; i < 4; ++i) a[i] = _mm_max_ps(_mm_loadu_ps(row + 4 * i), a[i]);
+    for (int i = 0; i < 4; ++i) _mm_store_ps(m + 4 * i, a[i]);
+#else
+    std::fill_n(m, 16, -std::numeric_limits<float>::infinity());
+    for (int j = 0; j < 16; ++j, row += sh_.W)
+      for (int i = 0; i < 16; ++i) m[i] = row[i] > m[i] ? row[i] : m[i];
+#endif
+    float r = m[0];
+    for (int i = 1; i < 16; ++i) r = m[i] > r ? m[i] : r;
+    return r;
+  }
+
+  /// Whether every pixel of the 16x16 block at (bx, by) fails the depth test for this triangle.
+  bool behind_stored_depth(int bx, int by) {
+    if constexpr (!kDepth) {
+      (void)bx, (void)by;
+      return false;
+    } else {
+      if (!bounds_ || bx + 15 >= sh_.W || by + 15 >= sh_.H) return false;
+      const int k = block16_index(bx, by);
+      const double z = depth_lower_bound(bx, by);
+      const bool less = sh_.func == CompareFunc::Less;
+      const auto behind = [&](float zmax) { return less ? z >= zmax : z > zmax; };
+      if (behind(zmax16_[k])) return true;
+      if (!((zstale_ >> k) & 1u)) return false;
+      zmax16_[k] = stored_depth_max(bx, by);
+      zstale_ &= ~(1u << k);
+      return behind(zmax16_[k]);
     }
   }
 
@@ -492,7 +593,7 @@ class TileRaster {
 
   /// Depth test of the block's covered pixels (mask row-major, qmask the same in quad-lane order,
   /// z in quad-lane order): the passing pixels in quad-lane order.
-  unsigned depth_test(int x, int y, unsigned mask, unsigned qmask, const float* z) {
+  [[gnu::always_inline]] unsigned depth_test(int x, int y, unsigned mask, unsigned qmask, const float* z) {
 #if CGP_RASTER_AVX512
     // Ordered predicates are false on NaN like C++ <, <=, ==, >, >=; != is true on NaN: unordered.
     (void)qmask;
@@ -560,6 +661,7 @@ class TileRaster {
       depth_lanes(b[1], b[2], z);
       live = depth_test(x, y, mask, cov, z);
       if (!live) return;
+      if (sh_.depth_write) zstale_ |= 1u << block16_index(x, y);
       if constexpr (K > 0) barycentrics<0, 1>(x, y, b);
     } else if constexpr (K > 0) {
       barycentrics<0>(x, y, b);
@@ -744,6 +846,9 @@ class TileRaster {
   alignas(64) int64_t offq_[3][16];   // quad-lane-order pixel offsets (barycentrics)
   alignas(64) int64_t off16_[3][16];  // 4x4-block corner offsets inside a 16x16 block
   int64_t rej_[3], acc_[3];           // rejected() / accepted() corner terms of a 4x4 block
+  bool bounds_ = false;               // depth bounds per 16x16 block in use (Less / LEqual)
+  float zmax16_[16];                  // upper bounds of the depths stored in the tile's 16x16 blocks
+  unsigned zstale_ = 0;               // blocks written since their bound was read, bit block16_index
   Batch part_;   // quads of partly live 4x4 blocks, packed in rasterization order
   Batch whole_;  // (16 lanes) one 4x4 block whose four quads are live, shaded at once
 };

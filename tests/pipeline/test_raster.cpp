@@ -446,3 +446,119 @@ TEST(Depth, InterpolatedLinearlyInWindowSpaceAndIgnoredWithoutBuffer) {
   draw<testprog::FlatFP>(nodepth, st, square(nodepth, 0.0f));
   EXPECT_TRUE(lit(nodepth, 30, 30));
 }
+
+namespace {
+/// Random triangles over a 100x75 framebuffer (16x16 blocks crossing its right and top edges), of
+/// every size, at random depths, some drawn twice at the very same depth and some again a few
+/// ulps nearer or farther, each with its own colour.
+std::vector<Vertex> depth_bounds_scene(const cgp::Framebuffer& fb, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> px(-20.0, 120.0), size(1.0, 70.0), unit(0.0, 1.0);
+  std::uniform_real_distribution<float> depth(-0.9f, 0.9f), w(0.5f, 2.0f);
+  std::vector<Vertex> v;
+  for (int k = 0; k < 120; ++k) {
+    const double cx = px(rng), cy = px(rng) * 0.75, r = size(rng);
+    const F4 col{static_cast<float>(unit(rng)), static_cast<float>(unit(rng)), static_cast<float>(k) / 128.0f, 1.0f};
+    Vertex t[3];
+    for (auto& p : t) {
+      const double a = unit(rng) * 6.2831853;
+      p = win(fb, cx + r * std::cos(a), cy + r * std::sin(a), depth(rng), w(rng), col);
+    }
+    v.insert(v.end(), t, t + 3);
+    const double again = unit(rng);
+    if (again < 0.3) {  // the same triangle again: equal depths (Less fails, LEqual passes)
+      for (Vertex p : t) {
+        p.a0 = F4{col.y, col.x, 1.0f, 1.0f};
+        v.push_back(p);
+      }
+    } else if (again < 0.5) {  // a hair nearer or farther at each vertex
+      const float step = unit(rng) < 0.5 ? -1.0f : 1.0f;
+      for (Vertex p : t) {
+        p.position.z = std::nextafter(p.position.z, p.position.z + step);
+        p.a0 = F4{1.0f, col.y, col.x, 1.0f};
+        v.push_back(p);
+      }
+    }
+  }
+  return v;
+}
+}  // namespace
+
+TEST(DepthBounds, SkipBlocksOnlyWhereEveryPixelFails) {
+  // The same draws with and without the depth bounds per 16x16 block: bit-identical colour and
+  // depth, for every compare function, with depth writes on and off, both lane modes, on a
+  // freshly cleared framebuffer (the bounds start from the clear) and drawn over again (they
+  // start from the depth plane). Less and LEqual with depth writes must skip blocks; nothing else
+  // may.
+  uint64_t hidden_less = 0;
+  for (CompareFunc func : {CompareFunc::Less, CompareFunc::LEqual, CompareFunc::Greater, CompareFunc::Always})
+    for (bool write : {true, false})
+      for (cgp::LaneMode lanes : {cgp::LaneMode::Simd, cgp::LaneMode::Scalar}) {
+        RasterState st;
+        st.depth_test = true;
+        st.depth_func = func;
+        st.depth_write = write;
+        cgp::Framebuffer on(100, 75, {.depth = true}), off(100, 75, {.depth = true});
+        const float clear_depth = func == CompareFunc::Greater ? 0.0f : 1.0f;
+        on.clear({0, 0, 0, 0}, clear_depth);
+        off.clear({0, 0, 0, 0}, clear_depth);
+        cgp::FrameStats s_on, s_off;
+        for (unsigned seed : {1u, 2u}) {
+          const std::vector<Vertex> v = depth_bounds_scene(on, seed);
+          for (bool bounds : {true, false}) {
+            cgp::DrawOptions o;
+            o.lanes = lanes;
+            o.stats = bounds ? &s_on : &s_off;
+            o.depth_bounds = bounds;
+            cgp::Pipeline<testprog::PassVP, testprog::InterpFP>::draw(bounds ? on : off, st, v, {}, {}, {}, o);
+          }
+        }
+        SCOPED_TRACE(::testing::Message() << "func " << static_cast<int>(func) << " write " << write
+                                          << (lanes == cgp::LaneMode::Simd ? " simd" : " scalar"));
+        const size_t n = 100 * 75;
+        EXPECT_EQ(std::memcmp(on.rgba8(), off.rgba8(), 4 * n), 0);
+        EXPECT_EQ(std::memcmp(on.depth(), off.depth(), n * sizeof(float)), 0);
+        EXPECT_EQ(s_on.fragments_passed_depth, s_off.fragments_passed_depth);
+        EXPECT_EQ(s_off.blocks16_hidden, 0u);
+        EXPECT_EQ(s_on.blocks16_hidden + s_on.blocks16_partial + s_on.blocks16_full,
+                  s_off.blocks16_partial + s_off.blocks16_full);
+        if ((func == CompareFunc::Less || func == CompareFunc::LEqual) && write) {
+          EXPECT_GT(s_on.blocks16_hidden, 0u);
+          hidden_less += s_on.blocks16_hidden;
+        } else {  // other tests, or nothing written: the stored depths are the clear's
+          EXPECT_EQ(s_on.blocks16_hidden, 0u);
+        }
+      }
+  EXPECT_GT(hidden_less, 0u);
+}
+
+TEST(DepthBounds, AnEqualDepthIsNeverSkippedAndBlocksReachingPastTheStoredOnesAreDrawn) {
+  // A 64x64 square (two triangles) at one depth, then the same square again in another colour:
+  // the bound of a triangle's depth lies below its depths by a margin wider than rounding, so an
+  // equal depth is never skipped (Less then keeps the first colour, LEqual takes the second).
+  // Then a square farther than the first over its right half and beyond: the 8 blocks over the
+  // first square are skipped (10 visits: two blocks on the diagonal are visited by both
+  // triangles), the ones reaching past it (the clear's depth there) are drawn.
+  for (CompareFunc func : {CompareFunc::Less, CompareFunc::LEqual}) {
+    cgp::Framebuffer fb(128, 64, {.depth = true});
+    fb.clear({0, 0, 0, 0}, 1.0f);
+    RasterState st;
+    st.topology = Topology::Quads;
+    st.depth_test = true;
+    st.depth_func = func;
+    const auto sq = [&](double x0, double x1, float z) {
+      return std::vector<Vertex>{win(fb, x0, 0, z), win(fb, x1, 0, z), win(fb, x1, 64, z), win(fb, x0, 64, z)};
+    };
+    const testprog::FlatFP::Uniforms red{{1, 0, 0, 1}}, green{{0, 1, 0, 1}}, blue{{0, 0, 1, 1}};
+    draw<testprog::FlatFP>(fb, st, sq(0, 64, 0.0f), {}, red);
+    const cgp::FrameStats again = draw<testprog::FlatFP>(fb, st, sq(0, 64, 0.0f), {}, green);
+    EXPECT_EQ(again.blocks16_hidden, 0u);
+    EXPECT_EQ(px(fb, 10, 10)[1], func == CompareFunc::Less ? 0 : 255);
+    const cgp::FrameStats far = draw<testprog::FlatFP>(fb, st, sq(32, 96, 0.5f), {}, blue);
+    EXPECT_EQ(far.blocks16_hidden, 10u);
+    EXPECT_EQ(far.fragments_passed_depth, 32u * 64u);
+    EXPECT_EQ(px(fb, 40, 10)[2], 0);
+    EXPECT_EQ(px(fb, 64, 0)[2], 255);
+    EXPECT_EQ(px(fb, 95, 63)[2], 255);
+  }
+}
