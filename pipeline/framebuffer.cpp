@@ -1,6 +1,5 @@
 // Non-template parts of the pipeline: Framebuffer, ThreadPool, FrameStats and Explanation.
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -106,7 +105,6 @@ uint64_t Framebuffer::hash() const {
 
 // ---- ThreadPool --------------------------------------------------------------------------------
 ThreadPool::ThreadPool(int threads) : threads_(std::max(0, threads)) {
-  spin_ = threads_ > 1 && threads_ <= default_thread_count();
   if (threads_ > 1) ranges_ = std::make_unique<Range[]>(static_cast<size_t>(threads_));
   for (int t = 1; t < threads_; ++t) workers_.emplace_back([this, t] { worker_loop(t); });
 }
@@ -154,21 +152,6 @@ void ThreadPool::run_jobs(int t, JobFn fn, void* ctx) {
   }
 }
 
-template <class Done>
-bool ThreadPool::spin_until(Done done) const {
-  if (!spin_) return false;
-  const auto end = std::chrono::steady_clock::now() + kSpin;
-  for (;;) {
-    for (int i = 0; i < 64; ++i) {
-      if (done()) return true;
-#if defined(__x86_64__) || defined(__i386__)
-      __builtin_ia32_pause();
-#endif
-    }
-    if (std::chrono::steady_clock::now() >= end) return done();
-  }
-}
-
 void ThreadPool::run_batch(int count, JobFn fn, void* ctx) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -179,16 +162,13 @@ void ThreadPool::run_batch(int count, JobFn fn, void* ctx) {
           pack_range(static_cast<uint32_t>(home_begin(count, threads_, t)),
                      static_cast<uint32_t>(home_begin(count, threads_, t + 1))),
           std::memory_order_relaxed);
-    busy_.store(static_cast<int>(workers_.size()), std::memory_order_relaxed);
-    generation_.fetch_add(1, std::memory_order_release);
+    busy_ = static_cast<int>(workers_.size());
+    ++generation_;
   }
-  start_cv_.notify_all();  // cheap when every worker is still polling (no waiter)
-  run_jobs(0, fn, ctx);    // the caller works too
-  // The workers' decrements release their jobs' writes; this acquire load sees them.
-  const auto finished = [this] { return busy_.load(std::memory_order_acquire) == 0; };
-  if (spin_until(finished)) return;
+  start_cv_.notify_all();
+  run_jobs(0, fn, ctx);  // the caller works too
   std::unique_lock<std::mutex> lock(mutex_);
-  done_cv_.wait(lock, finished);
+  done_cv_.wait(lock, [this] { return busy_ == 0; });
 }
 
 void ThreadPool::worker_loop(int t) {
@@ -196,23 +176,18 @@ void ThreadPool::worker_loop(int t) {
   for (;;) {
     JobFn fn;
     void* ctx;
-    // Poll for the next batch first; either way the batch is taken under the mutex, which
-    // publishes fn_, ctx_ and the ranges written under it.
-    (void)spin_until([&] { return generation_.load(std::memory_order_acquire) != seen; });
     {
       std::unique_lock<std::mutex> lock(mutex_);
-      start_cv_.wait(lock, [&] { return stop_ || generation_.load(std::memory_order_relaxed) != seen; });
+      start_cv_.wait(lock, [&] { return stop_ || generation_ != seen; });
       if (stop_) return;
-      seen = generation_.load(std::memory_order_relaxed);
+      seen = generation_;
       fn = fn_;
       ctx = ctx_;
     }
     run_jobs(t, fn, ctx);
-    // The last worker out wakes the caller if it sleeps. It notifies under the mutex, so a caller
-    // between its predicate check and its wait cannot miss it.
-    if (busy_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
+    {
       std::lock_guard<std::mutex> lock(mutex_);
-      done_cv_.notify_one();
+      if (--busy_ == 0) done_cv_.notify_one();
     }
   }
 }

@@ -24,7 +24,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <cstring>
@@ -274,8 +273,6 @@ class ThreadPool {
   ThreadPool(const ThreadPool&) = delete;
   ThreadPool& operator=(const ThreadPool&) = delete;
   int threads() const;
-  /// Whether idle threads poll before they sleep (see kSpin): 2 ≤ threads() ≤ CPUs.
-  bool polls() const { return spin_; }
   /// Run job(i) for i in [0, count) on the workers (and the caller); returns when all are done.
   /// Jobs must not throw. Not reentrant: one parallel_for at a time per pool.
   ///
@@ -304,27 +301,16 @@ class ThreadPool {
   };
   /// The next job of thread t's range (its front; from_back: its last), or −1 when it is empty.
   int take(int t, bool from_back);
-  /// How long an idle thread polls before it sleeps on a condition variable: a worker after its
-  /// batch (for the next one), the caller after its jobs (for the workers' last ones). Sleeping
-  /// made a batch 20–50 us longer on the 2-core development VM (BM_PoolRoundTrip in
-  /// bench/pipeline), and a frame's batches follow each other closer than kSpin. No polling when
-  /// there are more threads than CPUs: it would take a CPU from a thread with work.
-  static constexpr auto kSpin = std::chrono::microseconds(200);
-  /// Poll until done() or kSpin has passed (false then); spin_ off: false at once.
-  template <class Done> bool spin_until(Done done) const;
   int threads_ = 0;
-  bool spin_ = false;
   std::vector<std::thread> workers_;
   std::unique_ptr<Range[]> ranges_;  // threads_ entries (none when inline)
   std::mutex mutex_;
   std::condition_variable start_cv_, done_cv_;
-  /// Bumped per batch; written under mutex_, read by a polling worker without it.
-  std::atomic<uint64_t> generation_{0};
+  uint64_t generation_ = 0;  // bumped per batch (guarded by mutex_)
   bool stop_ = false;
   JobFn fn_ = nullptr;
   void* ctx_ = nullptr;
-  /// Workers still inside the current batch; the last one to leave notifies under mutex_.
-  std::atomic<int> busy_{0};
+  int busy_ = 0;  // workers still inside the current batch (guarded by mutex_)
 };
 int default_thread_count();  ///< std::thread::hardware_concurrency(), at least 1
 

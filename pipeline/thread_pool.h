@@ -6,13 +6,10 @@
 // next (its home range), so a tile's framebuffer lines are in the cache of the core that wrote
 // them the frame before; a thread done with its range takes the others' last jobs, one at a time.
 // Tiles are independent and each tile processes its triangles in submission order, so the image
-// does not depend on which thread takes which tile. The synchronisation is one mutex section per
-// batch and per thread, one compare-and-swap per job on the word of the range it comes from (its
-// owner's cache line), and one atomic count of the workers still busy; no lock is taken per tile
-// or per fragment. An idle thread polls for up to ThreadPool::kSpin before it sleeps on a
-// condition variable (a worker for the next batch, the caller for the workers' last jobs):
-// sleeping made a batch 20–50 us longer on the 2-core development VM, where a frame's batches
-// follow each other closer than that. With more threads than CPUs nobody polls.
+// does not depend on which thread takes which tile. The only synchronisation is one
+// condition-variable wake per batch and one per finish, and one compare-and-swap per job on the
+// word of the range it comes from (its owner's cache line); no lock is taken per tile or per
+// fragment.
 #pragma once
 
 #include <type_traits>

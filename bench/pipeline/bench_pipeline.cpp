@@ -110,9 +110,9 @@ std::vector<int> bench_threads() {
 }
 
 /// The pool's round trip: one parallel_for of `jobs` empty jobs, timed alone, after the caller
-/// has been busy for gap_us (the serial part of a frame between two batches: a worker that is
-/// still polling takes the batch at once, one that sleeps must be woken). Args: threads, jobs,
-/// gap_us. Manual time: the gap is not counted.
+/// has been busy for gap_us (the serial part of a frame between two batches; the workers sleep
+/// meanwhile and must be woken). Args: threads, jobs, gap_us. Manual time: the gap is not
+/// counted.
 void BM_PoolRoundTrip(benchmark::State& state) {
   using Clock = std::chrono::steady_clock;
   const int threads = static_cast<int>(state.range(0)), jobs = static_cast<int>(state.range(1));
@@ -128,7 +128,6 @@ void BM_PoolRoundTrip(benchmark::State& state) {
     state.SetIterationTime(std::chrono::duration<double>(Clock::now() - t0).count());
   }
   benchmark::DoNotOptimize(hit.data());
-  state.counters["polls"] = pool.polls() ? 1 : 0;
 }
 
 void fill_args(benchmark::internal::Benchmark* b) {

@@ -171,10 +171,9 @@ TEST(ThreadPool, RunsEveryJobExactlyOnce) {
   }
 }
 
-// Batches back to back (a polling worker takes the next one without sleeping) and after gaps
-// longer than kSpin (the worker sleeps and is woken): every job runs once, and the caller sees
-// every job's plain (non-atomic) writes when parallel_for returns. Under ThreadSanitizer a
-// missing happens-before between a job's write and the caller's read is reported as a race.
+// Batches back to back and after idle gaps: every job runs once, and the caller sees every
+// job's plain (non-atomic) writes when parallel_for returns. Under ThreadSanitizer a missing
+// happens-before between a job's write and the caller's read is reported as a race.
 TEST(ThreadPool, BatchesBackToBackAndAfterIdleGaps) {
   const int cpus = cgp::default_thread_count();
   std::vector<int> counts{2, 3, cpus, cpus + 1};  // on 2 CPUs: 2 and 3 once each
@@ -183,10 +182,9 @@ TEST(ThreadPool, BatchesBackToBackAndAfterIdleGaps) {
   for (int threads : counts) {
     if (threads < 2) continue;
     cgp::ThreadPool pool(threads);
-    EXPECT_EQ(pool.polls(), threads <= cpus) << threads << " threads, " << cpus << " CPUs";
     std::vector<int> out(64);
     for (int round = 0; round < 300; ++round) {
-      if (round % 100 == 99) std::this_thread::sleep_for(std::chrono::milliseconds(2));  // > kSpin
+      if (round % 100 == 99) std::this_thread::sleep_for(std::chrono::milliseconds(2));
       const int n = 1 + round % 64;
       pool.parallel_for(n, [&](int i) { out[static_cast<size_t>(i)] = round * 64 + i; });
       for (int i = 0; i < n; ++i) ASSERT_EQ(out[static_cast<size_t>(i)], round * 64 + i) << threads << " " << round;
