@@ -282,6 +282,19 @@ bool compare(CompareFunc f, float a, float b) {  // GL: fragment value a vs stor
 std::vector<Vertex> square(const cgp::Framebuffer& fb, float z) {
   return {win(fb, 4, 4, z), win(fb, 60, 4, z), win(fb, 60, 60, z), win(fb, 4, 60, z)};
 }
+/// A framebuffer with a depth buffer, cleared to transparent black and depth 1.
+cgp::Framebuffer cleared_with_depth(int w, int h) {
+  cgp::Framebuffer fb(w, h, {.depth = true});
+  fb.clear({0, 0, 0, 0}, 1.0f);
+  return fb;
+}
+/// The depth cases of the Order tests: 0 no depth test, 1 and 2 Less.
+RasterState order_case(int depth_case) {
+  RasterState st;
+  st.depth_test = depth_case > 0;
+  st.depth_func = CompareFunc::Less;
+  return st;
+}
 }  // namespace
 
 TEST(Order, LaterTrianglesWinInsideOneBatch) {
@@ -292,11 +305,8 @@ TEST(Order, LaterTrianglesWinInsideOneBatch) {
   // wins, and later but farther (z rising) loses to the first layer.
   for (cgp::LaneMode lanes : {cgp::LaneMode::Simd, cgp::LaneMode::Scalar})
     for (int depth_case = 0; depth_case < 3; ++depth_case) {
-      cgp::Framebuffer fb(16, 16, {.depth = true});
-      fb.clear({0, 0, 0, 0}, 1.0f);
-      RasterState st;
-      st.depth_test = depth_case > 0;
-      st.depth_func = CompareFunc::Less;
+      cgp::Framebuffer fb = cleared_with_depth(16, 16);
+      const RasterState st = order_case(depth_case);
       std::vector<testprog::Vertex> v;
       for (int k = 0; k < 8; ++k) {
         const float c = static_cast<float>(k + 1) / 8.0f;
@@ -326,11 +336,8 @@ TEST(Order, AWholeBlockDrawnAfterQuadsWaitingInABatchLandsAfterThem) {
   // A's pixel 12, 12 is still written. With a depth test and B farther, A keeps 4..5 x 4..5.
   for (cgp::LaneMode lanes : {cgp::LaneMode::Simd, cgp::LaneMode::Scalar})
     for (int depth_case = 0; depth_case < 3; ++depth_case) {
-      cgp::Framebuffer fb(16, 16, {.depth = true});
-      fb.clear({0, 0, 0, 0}, 1.0f);
-      RasterState st;
-      st.depth_test = depth_case > 0;
-      st.depth_func = CompareFunc::Less;
+      cgp::Framebuffer fb = cleared_with_depth(16, 16);
+      const RasterState st = order_case(depth_case);
       std::vector<testprog::Vertex> v;
       const auto quad = [&](double x0, double y0, float z, float c) {
         const F4 col{c, c, c, 1.0f};
@@ -540,8 +547,7 @@ TEST(DepthBounds, AnEqualDepthIsNeverSkippedAndBlocksReachingPastTheStoredOnesAr
   // first square are skipped (10 visits: two blocks on the diagonal are visited by both
   // triangles), the ones reaching past it (the clear's depth there) are drawn.
   for (CompareFunc func : {CompareFunc::Less, CompareFunc::LEqual}) {
-    cgp::Framebuffer fb(128, 64, {.depth = true});
-    fb.clear({0, 0, 0, 0}, 1.0f);
+    cgp::Framebuffer fb = cleared_with_depth(128, 64);
     RasterState st;
     st.topology = Topology::Quads;
     st.depth_test = true;
