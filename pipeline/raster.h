@@ -224,6 +224,15 @@ class TileRaster {
     unsigned cov[Q], live[Q];                         // covered / depth-passing lanes, bit l
     int nq = 0;
     bool full_block = false;  // exactly one 4x4 block with every pixel live
+    /// Appends quad q of the 4x4 block at (x, y), its coverage and live lanes from the block's
+    /// quad-lane masks.
+    void add_quad(int x, int y, int q, unsigned block_cov, unsigned block_live) {
+      qx[nq] = x + (q & 1) * 2;
+      qy[nq] = y + (q >> 1) * 2;
+      cov[nq] = (block_cov >> (4 * q)) & 0xFu;
+      live[nq] = (block_live >> (4 * q)) & 0xFu;
+      ++nq;
+    }
     /// Whether a quad of the 4x4 block at (x, y) (both multiples of 4) waits here.
     bool holds_quad_in(int x, int y) const {
       for (int q = 0; q < nq; ++q)
@@ -673,16 +682,10 @@ class TileRaster {
         // shaded now. Quads still waiting in the partial batch are written later, so one in this
         // block (an earlier triangle's, which this block's passed its depth test against) goes
         // first.
-        if (part_.nq != 0 && part_.holds_quad_in(x, y)) flush(part_);
+        if (part_.holds_quad_in(x, y)) flush(part_);
         Batch& w = whole_;
         if constexpr (K > 0) interpolate(b, w.soa, N);
-        for (int q = 0; q < 4; ++q) {
-          w.qx[q] = x + (q & 1) * 2;
-          w.qy[q] = y + (q >> 1) * 2;
-          w.cov[q] = (cov >> (4 * q)) & 0xFu;
-          w.live[q] = (live >> (4 * q)) & 0xFu;
-        }
-        w.nq = 4;
+        for (int q = 0; q < 4; ++q) w.add_quad(x, y, q, cov, live);
         w.full_block = live == 0xFFFFu;
         flush(w);
         return;
@@ -692,15 +695,11 @@ class TileRaster {
     if constexpr (K > 0) interpolate(b, blk, 16);
     Batch& p = part_;
     for (int q = 0; q < 4; ++q) {
-      const unsigned l = (live >> (4 * q)) & 0xFu;
-      if (!l) continue;
+      if (!((live >> (4 * q)) & 0xFu)) continue;
       if constexpr (K > 0)
         for (int f = 0; f < K; ++f) std::memcpy(&p.soa[f * N + 4 * p.nq], &blk[f * 16 + 4 * q], 4 * sizeof(float));
-      p.qx[p.nq] = x + (q & 1) * 2;
-      p.qy[p.nq] = y + (q >> 1) * 2;
-      p.cov[p.nq] = (cov >> (4 * q)) & 0xFu;
-      p.live[p.nq] = l;
-      if (++p.nq == Q) flush(p);
+      p.add_quad(x, y, q, cov, live);
+      if (p.nq == Q) flush(p);
     }
   }
 
