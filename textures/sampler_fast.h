@@ -187,20 +187,25 @@ CGT_INLINE void vgather_bilinear(const int32_t* base, vi row0, vi row1, vi x0, v
 #endif
 }
 
-/// The same 4 bilinear texels when every lane's footprint lies in one window of 4 rows x 16 texels
-/// of one level (w x h texels, w >= 16): the window starts at lane 0's row minus one and at its
-/// column minus 7, moved inside the level, and its rows are 4 vector loads (rows outside the level
-/// are never loaded: no lane indexes them). Each texel vector is then two 32-entry permutes (rows 0-1
-/// and 2-3 of the window) and a blend, instead of two 64-bit gathers: fewer micro-operations. About
-/// 3 batches in 4 of the Toolkit's 32² normalization cube map take it (16 lanes of neighbouring
-/// quads, a few texels apart on one face), and about half of a magnified 2D texture's in the
-/// specular wall and torus. The texels are the ones the gathers
-/// would fetch, so nothing changes in the result. False (nothing written) when some lane lies
-/// outside the window or on another face (offset), and without AVX-512.
+/// The same 4 bilinear texels when every lane's footprint lies in one window of 4 rows of one
+/// level (w x h texels): the window starts at lane 0's row minus one, and its rows are vector loads
+/// (rows outside the level are never loaded: no lane indexes them). The texels are the ones the
+/// gathers would fetch, so nothing changes in the result. False (nothing written) when some lane
+/// lies outside the window or on another face (offset), and without AVX-512.
+///   - kNarrow (cube faces): 4 rows x 8 texels from lane 0's column minus 3, moved inside the level
+///     (w >= 8), as one 32-entry table: one permute per texel vector. A face's texels span many
+///     pixels, so a batch's 16 lanes mostly lie within a few texels of each other: about 3 batches
+///     in 4 of the Toolkit's 32² normalization cube map in the walls take it.
+///   - otherwise (2D levels): 4 rows x 16 texels from lane 0's column minus 7 (w >= 16), as two
+///     32-entry tables (rows 0-1 and 2-3): two permutes and a blend per texel vector. About half
+///     of a magnified 2D texture's batches in the specular wall and torus take it.
+/// Either costs fewer micro-operations than the two 64-bit gathers per row it replaces.
+template <bool kNarrow>
 CGT_INLINE bool vwindow_bilinear(const int32_t* base, int w, int h, vi off, vi x0, vi x1, vi y0, vi y1, vi& p00,
                                  vi& p10, vi& p01, vi& p11) {
 #if defined(__AVX512F__)
-  if (w < 16) return false;
+  constexpr int kCols = kNarrow ? 8 : 16;
+  if (w < kCols) return false;
   const __mmask16 all = 0xFFFF;
   alignas(64) int32_t o[kW], a0[kW], a1[kW], b0[kW], b1[kW];
   off.copy_to(o, stdx::vector_aligned);
@@ -208,34 +213,54 @@ CGT_INLINE bool vwindow_bilinear(const int32_t* base, int w, int h, vi off, vi x
   if (_mm512_cmpneq_epi32_mask(vo, _mm512_set1_epi32(o[0])) != 0) return false;  // another face
   x0.copy_to(a0, stdx::vector_aligned), x1.copy_to(a1, stdx::vector_aligned);
   y0.copy_to(b0, stdx::vector_aligned), y1.copy_to(b1, stdx::vector_aligned);
-  const int xb = std::clamp(a0[0] - 7, 0, w - 16), yb = b0[0] - 1;
+  const int xb = std::clamp(a0[0] - (kCols / 2 - 1), 0, w - kCols), yb = b0[0] - 1;
   const __m512i vxb = _mm512_set1_epi32(xb), vyb = _mm512_set1_epi32(yb);
-  // Window coordinates; a lane outside it has one below 0 (its high bits set) or above 15 (3).
+  // Window coordinates; a lane outside it has one below 0 (its high bits set) or above kCols - 1
+  // (3 for rows).
   const __m512i lx0 = _mm512_maskz_sub_epi32(all, _mm512_load_si512(a0), vxb);
   const __m512i lx1 = _mm512_maskz_sub_epi32(all, _mm512_load_si512(a1), vxb);
   const __m512i ly0 = _mm512_maskz_sub_epi32(all, _mm512_load_si512(b0), vyb);
   const __m512i ly1 = _mm512_maskz_sub_epi32(all, _mm512_load_si512(b1), vyb);
-  if (_mm512_test_epi32_mask(_mm512_or_si512(lx0, lx1), _mm512_set1_epi32(~15)) != 0 ||
+  if (_mm512_test_epi32_mask(_mm512_or_si512(lx0, lx1), _mm512_set1_epi32(~(kCols - 1))) != 0 ||
       _mm512_test_epi32_mask(_mm512_or_si512(ly0, ly1), _mm512_set1_epi32(~3)) != 0)
     return false;
-  __m512i R[4];
-  for (int k = 0; k < 4; ++k) {
-    const int row = yb + k;
-    R[k] = row >= 0 && row < h ? _mm512_loadu_si512(base + o[0] + static_cast<ptrdiff_t>(row) * w + xb)
-                               : _mm512_setzero_si512();
-  }
-  const __m512i one = _mm512_set1_epi32(1), two = _mm512_set1_epi32(2);
-  // Window rows 0-1 as one 32-entry table (index bit 4: row 1), rows 2-3 as another; bit 1 of the
-  // window row picks the table.
-  const auto fetch = [&](__m512i lx, __m512i ly) {
-    const __m512i idx = _mm512_or_si512(lx, _mm512_maskz_slli_epi32(all, _mm512_and_si512(ly, one), 4));
-    const __m512i lo = _mm512_maskz_permutex2var_epi32(all, R[0], idx, R[1]);
-    const __m512i hi = _mm512_maskz_permutex2var_epi32(all, R[2], idx, R[3]);
+  const auto row_at = [&](int k) { return base + o[0] + static_cast<ptrdiff_t>(yb + k) * w + xb; };
+  const auto row_ok = [&](int k) { return yb + k >= 0 && yb + k < h; };
+  const auto out = [](__m512i v) {
     alignas(64) int32_t r[kW];
-    _mm512_store_si512(r, _mm512_mask_blend_epi32(_mm512_test_epi32_mask(ly, two), lo, hi));
+    _mm512_store_si512(r, v);
     return vi(r, stdx::vector_aligned);
   };
-  p00 = fetch(lx0, ly0), p10 = fetch(lx1, ly0), p01 = fetch(lx0, ly1), p11 = fetch(lx1, ly1);
+  if constexpr (kNarrow) {
+    // Window row k is entries 8k … 8k + 7 of the table (T01: rows 0-1, T23: rows 2-3).
+    const auto row8 = [&](int k) {
+      return row_ok(k) ? _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row_at(k))) : _mm256_setzero_si256();
+    };
+    const auto table = [&](int k) {  // rows k and k + 1 (masked forms: GCC 12 warns in the others)
+      const __m512i lo = _mm512_maskz_inserti64x4(0xFF, _mm512_setzero_si512(), row8(k), 0);
+      return _mm512_maskz_inserti64x4(0xFF, lo, row8(k + 1), 1);
+    };
+    const __m512i T01 = table(0);
+    const __m512i T23 = table(2);
+    const __m512i r0 = _mm512_maskz_slli_epi32(all, ly0, 3), r1 = _mm512_maskz_slli_epi32(all, ly1, 3);
+    const auto fetch = [&](__m512i lx, __m512i r) {
+      return out(_mm512_maskz_permutex2var_epi32(all, T01, _mm512_or_si512(lx, r), T23));
+    };
+    p00 = fetch(lx0, r0), p10 = fetch(lx1, r0), p01 = fetch(lx0, r1), p11 = fetch(lx1, r1);
+  } else {
+    __m512i R[4];
+    for (int k = 0; k < 4; ++k) R[k] = row_ok(k) ? _mm512_loadu_si512(row_at(k)) : _mm512_setzero_si512();
+    const __m512i one = _mm512_set1_epi32(1), two = _mm512_set1_epi32(2);
+    // Window rows 0-1 as one 32-entry table (index bit 4: row 1), rows 2-3 as another; bit 1 of
+    // the window row picks the table.
+    const auto fetch = [&](__m512i lx, __m512i ly) {
+      const __m512i idx = _mm512_or_si512(lx, _mm512_maskz_slli_epi32(all, _mm512_and_si512(ly, one), 4));
+      const __m512i lo = _mm512_maskz_permutex2var_epi32(all, R[0], idx, R[1]);
+      const __m512i hi = _mm512_maskz_permutex2var_epi32(all, R[2], idx, R[3]);
+      return out(_mm512_mask_blend_epi32(_mm512_test_epi32_mask(ly, two), lo, hi));
+    };
+    p00 = fetch(lx0, ly0), p10 = fetch(lx1, ly0), p01 = fetch(lx0, ly1), p11 = fetch(lx1, ly1);
+  }
   return true;
 #else
   (void)base, (void)w, (void)h, (void)off, (void)x0, (void)x1, (void)y0, (void)y1;
@@ -254,7 +279,22 @@ CGT_INLINE bool vwindow_bilinear(const int32_t* base, int w, int h, vi off, vi x
 /// EveryByteDecodesAsItsDivisionBy255 checks all 256. Two operations, where a 16-lane division
 /// costs several times more, and a bilinear RGB8 lookup decodes 12 channels. (The earlier form,
 /// q = x * hi corrected by q + (x − 255 q) * hi, is also exact and takes three.)
-CGT_INLINE vi vbyte(vi p, int c) { return (p >> (8 * c)) & 255; }
+CGT_INLINE vi vbyte(vi p, int c) {
+#if defined(__AVX512BW__)
+  // Byte c of each dword, zero-extended: one in-lane byte shuffle instead of a shift and a mask.
+  if (c == 1 || c == 2) {
+    alignas(64) int32_t a[kW];
+    p.copy_to(a, stdx::vector_aligned);
+    // Control byte 4j + c for the low byte of dword j of each 128-bit lane, 0x80 (zero) above it.
+    const auto k = [c](int j) { return static_cast<int32_t>(0x80808000u | static_cast<uint32_t>(4 * j + c)); };
+    const __m512i idx = _mm512_set_epi32(k(3), k(2), k(1), k(0), k(3), k(2), k(1), k(0), k(3), k(2), k(1), k(0),
+                                         k(3), k(2), k(1), k(0));
+    _mm512_store_si512(a, _mm512_shuffle_epi8(_mm512_load_si512(a), idx));
+    return vi(a, stdx::vector_aligned);
+  }
+#endif
+  return (p >> (8 * c)) & 255;
+}
 CGT_INLINE vf vunorm8(vi p, int c) {
   const vf x = stdx::static_simd_cast<vf>(vbyte(p, c));
 #if defined(__AVX512F__)
@@ -321,7 +361,8 @@ CGT_INLINE void fast_pass(const int32_t* tex, const SlotInfo& L, vf s, vf t, Fas
     const vi x0 = vwrap<WS>(fu, L.fw, L.iw), y0 = vwrap<WT>(fv, L.fh, L.ih);
     const vi x1 = vwrap_next<WS>(fu, x0, L.w, L.fw), y1 = vwrap_next<WT>(fv, y0, L.h, L.fh);
     vi p00, p10, p01, p11;
-    if (!vwindow_bilinear(tex, L.w0, L.h0, L.off, x0, x1, y0, y1, p00, p10, p01, p11))
+    // The narrow window for cube faces (kInUnit).
+    if (!vwindow_bilinear<kInUnit>(tex, L.w0, L.h0, L.off, x0, x1, y0, y1, p00, p10, p01, p11))
       vgather_bilinear(tex, L.off + y0 * L.w, L.off + y1 * L.w, x0, x1, p00, p10, p01, p11);
     if constexpr (kHw) {
       const vu a1 = stdx::static_simd_cast<vu>(stdx::static_simd_cast<vi>(a * 256.0f + 0.5f));

@@ -431,8 +431,9 @@ TEST(SamplerFast, CoherentBatchesMatchReference) {
             if (HasFailure()) return;
           }
     }
-  // Cube maps: directions close together around points of every face, its edges and corners.
-  for (const int size : {16, 32, 64}) {
+  // Cube maps: directions close together around points of every face, its edges and corners
+  // (faces of 8 texels and more read from a window of 4 rows x 8 texels).
+  for (const int size : {8, 16, 32, 64}) {
     std::array<tex::Texture2D, 6> faces;
     for (int f = 0; f < 6; ++f) {
       std::vector<uint8_t> d(static_cast<size_t>(size) * size * 3);
