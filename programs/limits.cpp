@@ -24,17 +24,26 @@ uint64_t pixels(const Scene& s) { return uint64_t(s.width) * uint64_t(s.height);
 /// A level and its mip chain: at most 4/3 of the level.
 uint64_t with_mips(uint64_t level_bytes, bool mipmaps) { return mipmaps ? level_bytes + level_bytes / 3 + 64 : level_bytes; }
 
+/// The samplers' copies of `texels` texels in `format` (Texture2D::packed(), unorm_planes()).
+uint64_t fast_path_bytes(uint64_t texels, tex::Format format) {
+  if (format != tex::Format::RGB8 && format != tex::Format::RGBA8) return 0;
+  const bool planes = format == tex::Format::RGB8 && texels <= uint64_t(tex::Texture2D::kMaxPlaneTexels);
+  return texels * (planes ? 4 + 12 : 4);
+}
+
 /// A 2D texture's peak while it is built: the source values (image pixels as float and as read,
-/// or the procedural height field and normals) plus the texels with their mip chain.
+/// or the procedural height field and normals) plus the texels with their mip chain and the
+/// samplers' copies of them.
 uint64_t texture_bytes(const Texture2DSpec& t) {
   const uint64_t bpt = static_cast<uint64_t>(tex::bytes_per_texel(t.format));
+  const auto texels = [&](uint64_t n) { return with_mips(n * bpt, t.mipmaps) + fast_path_bytes(with_mips(n, t.mipmaps), t.format); };
   if (t.source == "brick" || t.source == "decal-checker") {
     const uint64_t n = uint64_t(t.size) * uint64_t(t.size);
-    return n * (4 + 12 + 16) + with_mips(n * bpt, t.mipmaps);  // heights, normals, floats; texels
+    return n * (4 + 12 + 16) + texels(n);  // heights, normals, floats; texels
   }
   const tex::ImageInfo info = tex::read_image_info(t.path, tex::kTextureReadLimits);
   const uint64_t n = uint64_t(info.width) * uint64_t(info.height), c = static_cast<uint64_t>(info.channels);
-  return n * (c * 4 + c * 2 + 16 + 12) + with_mips(n * bpt, t.mipmaps);  // float + raw pixels, floats, normals
+  return n * (c * 4 + c * 2 + 16 + 12) + texels(n);  // float + raw pixels, floats, normals
 }
 
 /// Vertices and triangles of the scene's geometry (an OBJ file: an upper estimate from its size,
@@ -104,8 +113,13 @@ MemoryEstimate renderer_memory(const Scene& s) {
   add("normalMap texture", texture_bytes(s.normal_map));
   if (s.decal) add("decal texture", texture_bytes(*s.decal));
   const CubeSpec& c = s.normalize_cube;
-  if (c.method == tex::NormalizeMethod::CubeMap)
-    add("normalization cube", 6 * with_mips(uint64_t(c.size) * uint64_t(c.size) * static_cast<uint64_t>(tex::bytes_per_texel(c.format)), c.mipmaps));
+  if (c.method == tex::NormalizeMethod::CubeMap) {
+    const uint64_t face = uint64_t(c.size) * uint64_t(c.size), texels = 6 * with_mips(face, c.mipmaps);
+    // The faces' texels, and their packed copies in the faces and in the cube with its planes.
+    const uint64_t copies = c.format == tex::Format::RGB8 || c.format == tex::Format::RGBA8 ? 4 * texels : 0;
+    add("normalization cube", 6 * with_mips(face * static_cast<uint64_t>(tex::bytes_per_texel(c.format)), c.mipmaps) +
+                                  copies + fast_path_bytes(texels, c.format));
+  }
   uint64_t vertices = 0, triangles = 0;
   mesh_counts(s.geometry, vertices, triangles);
   // Mesh attributes (~52 B), vertex inputs and outputs (~128 B) per vertex; indices, setup and

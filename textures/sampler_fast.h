@@ -7,17 +7,11 @@
 // RGB8 / RGBA8 (no sRGB), REPEAT on power-of-two sizes or CLAMP_TO_EDGE, non-seamless cubes: 16
 // lanes at a time as std::experimental::simd vectors (one AVX-512 register, two AVX2 or four SSE
 // registers), texels from Texture2D::packed() (one uint32 per texel, so a texel fetch is one
-// gather element; with AVX-512 a bilinear pair is one 64-bit element, see vgather_bilinear) and
-// level sizes from packed_levels() (built with the texture, not per call). Every lane
-// performs the float operations of the scalar path (sampler.cpp), in the same order
+// gather element; with AVX-512 a bilinear pair is one 64-bit element, see vgather_bilinear) or,
+// for the inline lookups of RGB8 from a window of rows, from the decoded planes unorm_planes()
+// (vwindow_planes), and level sizes from packed_levels() (built with the texture, not per call).
+// Every lane performs the float operations of the scalar path (sampler.cpp), in the same order
 // (-ffp-contract=off), so the bits are the same:
-// RGB8 / RGBA8 (no sRGB), REPEAT on power-of-two sizes or CLAMP_TO_EDGE, non-seamless cubes: 16
-// lanes at a time as std::experimental::simd vectors (one AVX-512 register, two AVX2 or four SSE
-// registers), texels from Texture2D::packed() (one uint32 per texel, so a texel fetch is one
-// gather element; with AVX-512 a bilinear pair is one 64-bit element, see vgather_bilinear) and
-// level sizes from packed_levels() (built with the texture, not per call). Every lane
-// performs the float operations of the scalar path above, in the same order (-ffp-contract=off),
-// so the bits are the same:
 //   - floor / multiply / subtract of the coordinates as linear_axis and nearest_axis;
 //   - wrapping done on the integer-valued float floor(u): REPEAT (size 2^k) as
 //     fl − size · floor(fl · 2^−k), exact and equal to the int64 (k & (size − 1)), also when the
@@ -269,6 +263,83 @@ CGT_INLINE bool vwindow_bilinear(const int32_t* base, int w, int h, vi off, vi x
 #endif
 }
 
+/// vwindow_bilinear<kNarrow>'s window, read from the texture's decoded planes
+/// (Texture2D::unorm_planes(), TextureCube::unorm_planes()): t[c][k] is channel c of texel k (00,
+/// 10, 01, 11) as byte / 255.0f, one float permute per texel and channel (narrow) or two and a
+/// blend (wide), so nothing is decoded per lookup. Those are the values the packed texels decode
+/// to (vunorm8), so nothing changes in the result. False (nothing written) where
+/// vwindow_bilinear<kNarrow> is false.
+template <int NC, bool kNarrow>
+CGT_INLINE bool vwindow_planes(const float* planes, size_t plane_size, int w, int h, vi off, vi x0, vi x1, vi y0,
+                               vi y1, vf (&t)[NC][4]) {
+#if defined(__AVX512F__)
+  constexpr int kCols = kNarrow ? 8 : 16;
+  if (w < kCols) return false;
+  const __mmask16 all = 0xFFFF;
+  alignas(64) int32_t o[kW], a0[kW], a1[kW], b0[kW], b1[kW];
+  off.copy_to(o, stdx::vector_aligned);
+  if (_mm512_cmpneq_epi32_mask(_mm512_load_si512(o), _mm512_set1_epi32(o[0])) != 0) return false;  // another face
+  x0.copy_to(a0, stdx::vector_aligned), x1.copy_to(a1, stdx::vector_aligned);
+  y0.copy_to(b0, stdx::vector_aligned), y1.copy_to(b1, stdx::vector_aligned);
+  const int xb = std::clamp(a0[0] - (kCols / 2 - 1), 0, w - kCols), yb = b0[0] - 1;
+  const __m512i vxb = _mm512_set1_epi32(xb), vyb = _mm512_set1_epi32(yb);
+  const __m512i lx0 = _mm512_maskz_sub_epi32(all, _mm512_load_si512(a0), vxb);
+  const __m512i lx1 = _mm512_maskz_sub_epi32(all, _mm512_load_si512(a1), vxb);
+  const __m512i ly0 = _mm512_maskz_sub_epi32(all, _mm512_load_si512(b0), vyb);
+  const __m512i ly1 = _mm512_maskz_sub_epi32(all, _mm512_load_si512(b1), vyb);
+  if (_mm512_test_epi32_mask(_mm512_or_si512(lx0, lx1), _mm512_set1_epi32(~(kCols - 1))) != 0 ||
+      _mm512_test_epi32_mask(_mm512_or_si512(ly0, ly1), _mm512_set1_epi32(~3)) != 0)
+    return false;
+  const auto row_ok = [&](int k) { return yb + k >= 0 && yb + k < h; };
+  const auto put = [&](int c, int k, __m512 v) {
+    alignas(64) float r[kW];
+    _mm512_store_ps(r, v);
+    t[c][k] = vf(r, stdx::vector_aligned);
+  };
+  if constexpr (kNarrow) {
+    // Window row k is entries 8k … 8k + 7 of the table (T01: rows 0-1, T23: rows 2-3).
+    const __m512i r0 = _mm512_maskz_slli_epi32(all, ly0, 3), r1 = _mm512_maskz_slli_epi32(all, ly1, 3);
+    const __m512i idx[4] = {_mm512_or_si512(lx0, r0), _mm512_or_si512(lx1, r0), _mm512_or_si512(lx0, r1),
+                            _mm512_or_si512(lx1, r1)};
+    for (int c = 0; c < NC; ++c) {
+      const float* plane = planes + static_cast<size_t>(c) * plane_size + o[0] + xb;
+      const auto row8 = [&](int k) {
+        return row_ok(k) ? _mm256_loadu_ps(plane + static_cast<ptrdiff_t>(yb + k) * w) : _mm256_setzero_ps();
+      };
+      const auto table = [&](int k) {  // rows k and k + 1 (masked forms: GCC 12 warns in the others)
+        const __m512 lo = _mm512_maskz_insertf32x8(all, _mm512_setzero_ps(), row8(k), 0);
+        return _mm512_maskz_insertf32x8(all, lo, row8(k + 1), 1);
+      };
+      const __m512 T01 = table(0), T23 = table(2);
+      for (int k = 0; k < 4; ++k) put(c, k, _mm512_maskz_permutex2var_ps(all, T01, idx[k], T23));
+    }
+  } else {
+    // Rows 0-1 and 2-3 as two 32-entry tables (index bit 4: the odd row); bit 1 of the window row
+    // picks the table.
+    const __m512i one = _mm512_set1_epi32(1), two = _mm512_set1_epi32(2);
+    const __m512i r0 = _mm512_maskz_slli_epi32(all, _mm512_and_si512(ly0, one), 4);
+    const __m512i r1 = _mm512_maskz_slli_epi32(all, _mm512_and_si512(ly1, one), 4);
+    const __m512i idx[4] = {_mm512_or_si512(lx0, r0), _mm512_or_si512(lx1, r0), _mm512_or_si512(lx0, r1),
+                            _mm512_or_si512(lx1, r1)};
+    const __mmask16 hi0 = _mm512_test_epi32_mask(ly0, two), hi1 = _mm512_test_epi32_mask(ly1, two);
+    const __mmask16 hi[4] = {hi0, hi0, hi1, hi1};
+    for (int c = 0; c < NC; ++c) {
+      const float* plane = planes + static_cast<size_t>(c) * plane_size + o[0] + xb;
+      __m512 R[4];
+      for (int k = 0; k < 4; ++k)
+        R[k] = row_ok(k) ? _mm512_loadu_ps(plane + static_cast<ptrdiff_t>(yb + k) * w) : _mm512_setzero_ps();
+      for (int k = 0; k < 4; ++k)
+        put(c, k, _mm512_mask_blend_ps(hi[k], _mm512_maskz_permutex2var_ps(all, R[0], idx[k], R[1]),
+                                       _mm512_maskz_permutex2var_ps(all, R[2], idx[k], R[3])));
+    }
+  }
+  return true;
+#else
+  (void)planes, (void)plane_size, (void)w, (void)h, (void)off, (void)x0, (void)x1, (void)y0, (void)y1, (void)t;
+  return false;
+#endif
+}
+
 /// Channel c of packed texels (r | g << 8 | b << 16 | a << 24) as its byte, and as byte / 255.0f.
 /// With AVX-512 the quotient comes without a division, in one multiply and one fused
 /// multiply-add: fma(x, hi, x * lo), 1/255 split into two floats (hi = 1/255 rounded to float, lo
@@ -319,6 +390,9 @@ struct SlotInfo {
   vi off, w, h;
   vf fw, fh, iw, ih;
   int w0 = 0, h0 = 0;  ///< every lane's level size, when it is one (else 0)
+  /// TextureCube::unorm_planes() and its plane size, when the lookup may read them (else null).
+  const float* planes = nullptr;
+  size_t plane_size = 0;
   /// Lanes at per-lane offsets into levels of slot k's size.
   SlotInfo(const PackedLevels& T, vi offsets, int k)
       : off(offsets), w(T.w[k]), h(T.h[k]), fw(T.fw[k]), fh(T.fh[k]), iw(T.iw[k]), ih(T.ih[k]), w0(T.w[k]),
@@ -360,9 +434,23 @@ CGT_INLINE void fast_pass(const int32_t* tex, const SlotInfo& L, vf s, vf t, Fas
     const vf a = u - fu, b = v - fv;
     const vi x0 = vwrap<WS>(fu, L.fw, L.iw), y0 = vwrap<WT>(fv, L.fh, L.ih);
     const vi x1 = vwrap_next<WS>(fu, x0, L.w, L.fw), y1 = vwrap_next<WT>(fv, y0, L.h, L.fh);
+    vf w00 = 0.0f, w10 = 0.0f, w01 = 0.0f, w11 = 0.0f;  // Exact: the bilinear weights
+    if constexpr (!kHw) w00 = (1.0f - a) * (1.0f - b), w10 = a * (1.0f - b), w01 = (1.0f - a) * b, w11 = a * b;
+    bool window = true;  // whether to try a window of packed texels
+    if constexpr (!kHw) {
+      if (L.planes != nullptr) {  // RGB8 with decoded planes (channel 3: byte 255, 1.0f)
+        vf tx[3][4];
+        if (vwindow_planes<3, kInUnit>(L.planes, L.plane_size, L.w0, L.h0, L.off, x0, x1, y0, y1, tx)) {
+          for (int c = 0; c < NC; ++c)
+            r[c] = c < 3 ? w00 * tx[c][0] + w10 * tx[c][1] + w01 * tx[c][2] + w11 * tx[c][3] : w00 + w10 + w01 + w11;
+          return;
+        }
+        window = false;  // the packed window is the same window
+      }
+    }
     vi p00, p10, p01, p11;
     // The narrow window for cube faces (kInUnit).
-    if (!vwindow_bilinear<kInUnit>(tex, L.w0, L.h0, L.off, x0, x1, y0, y1, p00, p10, p01, p11))
+    if (!(window && vwindow_bilinear<kInUnit>(tex, L.w0, L.h0, L.off, x0, x1, y0, y1, p00, p10, p01, p11)))
       vgather_bilinear(tex, L.off + y0 * L.w, L.off + y1 * L.w, x0, x1, p00, p10, p01, p11);
     if constexpr (kHw) {
       const vu a1 = stdx::static_simd_cast<vu>(stdx::static_simd_cast<vi>(a * 256.0f + 0.5f));
@@ -374,7 +462,6 @@ CGT_INLINE void fast_pass(const int32_t* tex, const SlotInfo& L, vf s, vf t, Fas
         r[c] = lo * b0 + hi * b1;
       }
     } else {
-      const vf w00 = (1.0f - a) * (1.0f - b), w10 = a * (1.0f - b), w01 = (1.0f - a) * b, w11 = a * b;
       for (int c = 0; c < NC; ++c)
         r[c] = w00 * vunorm8(p00, c) + w10 * vunorm8(p10, c) + w01 * vunorm8(p01, c) + w11 * vunorm8(p11, c);
     }
@@ -527,7 +614,8 @@ CGT_INLINE bool sample2D_inline(const Sampler2D& sp, vf s, vf t, vf (&rgba)[4]) 
   if (needs_lod(st, std::min(tex->levels(), kMaxLevels)) &&
       !(st.lod_bias == 0.0f && quads_magnified(s, t, T.fw[0], T.fh[0])))
     return false;
-  const SlotInfo level0(T, vi(T.off[0]), 0);
+  SlotInfo level0(T, vi(T.off[0]), 0);
+  if (!tex->unorm_planes().empty()) level0.planes = tex->unorm_planes().data(), level0.plane_size = packed.size();
   level0_linear<false>(reinterpret_cast<const int32_t*>(packed.data()), level0, repeat,
                        tex->format() == Format::RGBA8, s, t, rgba);
   count(sp.unit, kW, 4 * kW);
@@ -560,7 +648,8 @@ CGT_INLINE bool sampleCube_inline(const SamplerCube& sp, vf x, vf y, vf z, vf (&
   vi face;
   vf s, t;
   vselect_face(x, y, z, face, s, t);
-  const SlotInfo info(T, strided ? off0 + face * stride : vgather(T.off, face * kMaxLevels), 0);
+  SlotInfo info(T, strided ? off0 + face * stride : vgather(T.off, face * kMaxLevels), 0);
+  if (!cube->unorm_planes().empty()) info.planes = cube->unorm_planes().data(), info.plane_size = packed.size();
   // vselect_face's s and t lie in [0, 1]: |sc|, |tc| <= |ma|, and NaN, 0 and inf/inf give 0.5.
   level0_linear<true>(reinterpret_cast<const int32_t*>(packed.data()), info, false, cube->format() == Format::RGBA8,
                       s, t, rgba);

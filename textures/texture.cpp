@@ -145,7 +145,21 @@ void PackedLevels::set(int slot, int64_t offset, int width, int height) {
   pow2 = pow2 && (width & (width - 1)) == 0 && (height & (height - 1)) == 0;
 }
 
+namespace {
+/// Texture2D::unorm_planes() of packed RGB8 texels (none above kMaxPlaneTexels).
+std::vector<float> unorm_planes_of(const std::vector<uint32_t>& packed) {
+  const size_t n = packed.size();
+  if (n == 0 || static_cast<int64_t>(n) > Texture2D::kMaxPlaneTexels) return {};
+  std::vector<float> planes(3 * n);
+  for (size_t i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c)
+      planes[static_cast<size_t>(c) * n + i] = static_cast<float>((packed[i] >> (8 * c)) & 255u) / 255.0f;
+  return planes;
+}
+}  // namespace
+
 void Texture2D::repack() {
+  planes_.clear();
   packed_.clear();
   packed_offset_.fill(0);
   packed_levels_ = PackedLevels{};
@@ -169,6 +183,7 @@ void Texture2D::repack() {
     }
     off += static_cast<int64_t>(count);
   }
+  if (format_ == Format::RGB8) planes_ = unorm_planes_of(packed_);
 }
 
 Texture2D Texture2D::from_floats(Format format, int width, int height, const std::vector<float>& values) {
@@ -257,6 +272,8 @@ TextureCube::TextureCube(std::array<Texture2D, 6> faces) : faces_(std::move(face
     packed_.insert(packed_.end(), faces_[f].packed().begin(), faces_[f].packed().end() - 1);
   }
   packed_.push_back(0);  // the zero pad after the last texel (see packed())
+  for (Texture2D& f : faces_) std::vector<float>().swap(f.planes_);  // the cube's planes replace them
+  if (format() == Format::RGB8) planes_ = unorm_planes_of(packed_);
 }
 
 }  // namespace tex

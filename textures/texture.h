@@ -91,12 +91,20 @@ class Texture2D {
   int64_t packed_offset(int level) const { return packed_offset_[static_cast<size_t>(level)]; }
   /// The packed levels' offsets and sizes in slots 0 … levels() − 1 (see PackedLevels).
   const PackedLevels& packed_levels() const { return packed_levels_; }
+  /// Internal (fast path): for RGB8 with at most kMaxPlaneTexels packed texels, those texels
+  /// decoded (byte / 255.0f) into three planes of floats: channel c of packed()[i] is
+  /// unorm_planes()[c * packed().size() + i]. Empty otherwise (and in a TextureCube's faces: the
+  /// cube keeps its own).
+  const std::vector<float>& unorm_planes() const { return planes_; }
+  static constexpr int64_t kMaxPlaneTexels = int64_t{1} << 20;  ///< 12 MiB of planes
 
  private:
+  friend class TextureCube;
   void repack();
   Format format_ = Format::RGBA8;
   std::vector<Level> levels_;
   std::vector<uint32_t> packed_;
+  std::vector<float> planes_;
   std::array<int64_t, 16> packed_offset_{};
   PackedLevels packed_levels_{};
 };
@@ -124,10 +132,13 @@ class TextureCube {
   int64_t packed_offset(int face, int level) const { return packed_offset_[static_cast<size_t>(face * 16 + level)]; }
   /// Slot face * 16 + level of every face's levels (see PackedLevels).
   const PackedLevels& packed_levels() const { return packed_levels_; }
+  /// Internal (fast path): Texture2D::unorm_planes() of packed().
+  const std::vector<float>& unorm_planes() const { return planes_; }
 
  private:
   std::array<Texture2D, 6> faces_;
   std::vector<uint32_t> packed_;
+  std::vector<float> planes_;
   std::array<int64_t, 6 * 16> packed_offset_{};
   PackedLevels packed_levels_{};
 };

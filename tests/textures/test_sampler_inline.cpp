@@ -223,6 +223,61 @@ TEST(SamplerInline, MatchesCubeCallWhereItApplies) {
   EXPECT_GT(taken, 0);
 }
 
+// Batches whose 16 lanes lie within a texel or two of each other: the windows of rows, which for
+// RGB8 read the decoded planes (Texture2D / TextureCube::unorm_planes()), near every edge of the
+// level or face (rows outside it, columns moved inside it) and across them (the gathers).
+TEST(SamplerInline, CoherentBatchesMatchCall) {
+  std::mt19937 rng(43);
+  for (const int size : {8, 16, 32, 128}) {
+    const tex::Texture2D rgb = random_texture(rng, tex::Format::RGB8, size, size, true);
+    const tex::Texture2D rgba = random_texture(rng, tex::Format::RGBA8, size, size, true);
+    ASSERT_EQ(rgb.unorm_planes().size(), 3 * rgb.packed().size());
+    EXPECT_TRUE(rgba.unorm_planes().empty());
+    const float fs = static_cast<float>(size);
+    const float edges[] = {0.0f, 1.0f, 0.5f / fs, 1.0f - 0.5f / fs, 1.5f / fs, 1.0f - 2.5f / fs, 7.5f / fs};
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    for (const tex::Texture2D* t2 : {&rgb, &rgba})
+      for (Wrap w : {Wrap::Repeat, Wrap::ClampToEdge})
+        for (int batch = 0; batch < 64; ++batch) {
+          tex::Sampler2D smp{.texture = t2, .unit = kUnit};
+          smp.state = {.min_filter = Filter::LinearMipmapLinear, .mag_filter = Filter::Linear, .wrap_s = w, .wrap_t = w};
+          const float s0 = batch % 3 == 0 ? edges[rng() % 7] : u(rng), t0 = batch % 2 == 0 ? edges[rng() % 7] : u(rng);
+          const float spread = (batch % 4 + 0.5f) * 0.5f / fs;
+          std::uniform_real_distribution<float> j(-spread, spread);
+          alignas(64) float s[kW], t[kW];
+          for (int q = 0; q < kW; q += 4) {  // magnified quads (0.25 texel apart)
+            const float sq = s0 + j(rng), tq = t0 + j(rng), d = 0.25f / fs;
+            s[q] = sq, s[q + 1] = sq + d, s[q + 2] = sq, s[q + 3] = sq + d;
+            t[q] = tq, t[q + 1] = tq, t[q + 2] = tq + d, t[q + 3] = tq + d;
+          }
+          EXPECT_TRUE(check_2d(smp, s, t)) << "size " << size;
+          if (HasFailure()) return;
+        }
+    // Cube faces: directions a little apart around points of every face, its edges and corners.
+    std::array<tex::Texture2D, 6> faces;
+    for (auto& f : faces) f = random_texture(rng, tex::Format::RGB8, size, size, false);
+    const tex::TextureCube cube(faces);
+    ASSERT_EQ(cube.unorm_planes().size(), 3 * cube.packed().size());
+    EXPECT_TRUE(cube.face(0).unorm_planes().empty());  // the cube's planes replace its faces'
+    const float cedges[] = {-1.0f, 1.0f, -0.999f, 0.999f, 0.0f, 1.0f - 3.0f / fs};
+    std::uniform_real_distribution<float> v(-1.0f, 1.0f);
+    for (int batch = 0; batch < 96; ++batch) {
+      tex::SamplerCube smp{.texture = &cube, .unit = kUnit};
+      const int axis = batch % 6;
+      alignas(64) float x[kW], y[kW], z[kW];
+      float* sc = axis / 2 == 0 ? y : x;
+      float* tc = axis / 2 == 2 ? y : z;
+      float* ma = axis / 2 == 0 ? x : axis / 2 == 1 ? y : z;
+      const float a0 = batch % 3 == 0 ? cedges[rng() % 6] : v(rng), b0 = batch % 2 == 0 ? cedges[rng() % 6] : v(rng);
+      const float spread = (batch % 4 + 0.5f) / fs;  // up to 1.75 texels
+      std::uniform_real_distribution<float> j(-spread, spread);
+      for (int i = 0; i < kW; ++i) sc[i] = a0 + j(rng), tc[i] = b0 + j(rng), ma[i] = axis % 2 ? -1.0f : 1.0f;
+      EXPECT_TRUE(check_cube(smp, x, y, z)) << "size " << size;
+      if (HasFailure()) return;
+    }
+  }
+}
+
 TEST(SamplerInline, MathNormalizeMatchesCall) {
   std::mt19937 rng(41);
   std::uniform_real_distribution<float> u(-4.0f, 4.0f);
