@@ -188,12 +188,14 @@ CGT_INLINE void vgather_bilinear(const int32_t* base, vi row0, vi row1, vi x0, v
 /// lies outside the window or on another face (offset), and without AVX-512.
 ///   - kNarrow (cube faces): 4 rows x 8 texels from lane 0's column minus 3, moved inside the level
 ///     (w >= 8), as one 32-entry table: one permute per texel vector. A face's texels span many
-///     pixels, so a batch's 16 lanes mostly lie within a few texels of each other: about 3 batches
-///     in 4 of the Toolkit's 32² normalization cube map in the walls take it.
+///     pixels, so a batch's 16 lanes mostly lie within a texel or two of each other.
 ///   - otherwise (2D levels): 4 rows x 16 texels from lane 0's column minus 7 (w >= 16), as two
-///     32-entry tables (rows 0-1 and 2-3): two permutes and a blend per texel vector. About half
-///     of a magnified 2D texture's batches in the specular wall and torus take it.
-/// Either costs fewer micro-operations than the two 64-bit gathers per row it replaces.
+///     32-entry tables (rows 0-1 and 2-3): two permutes and a blend per texel vector.
+/// Either costs fewer micro-operations than the two 64-bit gathers per row it replaces. In the
+/// walls 97–99 % of the batches of either lookup take it; in the torus 48 % (1024²) to 81 %
+/// (2048²) of the normal map's and 72 % to 91 % of the cube's (counted 2026-12-21). vwindow_planes
+/// checks the same window, written out again: one helper for both (the checks returned in a
+/// struct of vectors, the packed texels permuted as floats) measured 8–11 % slower on the walls.
 template <bool kNarrow>
 CGT_INLINE bool vwindow_bilinear(const int32_t* base, int w, int h, vi off, vi x0, vi x1, vi y0, vi y1, vi& p00,
                                  vi& p10, vi& p01, vi& p11) {
