@@ -195,7 +195,7 @@ CGT_INLINE void vgather_bilinear(const int32_t* base, vi row0, vi row1, vi x0, v
 /// walls 97–99 % of the batches of either lookup take it; in the torus 48 % (1024²) to 81 %
 /// (2048²) of the normal map's and 72 % to 91 % of the cube's (counted 2026-12-21). vwindow_planes
 /// checks the same window, written out again: one helper for both (the checks returned in a
-/// struct of vectors, the packed texels permuted as floats) measured 8–11 % slower on the walls.
+/// struct of vectors, the packed texels permuted as floats) measured 6–11 % slower on the walls.
 template <bool kNarrow>
 CGT_INLINE bool vwindow_bilinear(const int32_t* base, int w, int h, vi off, vi x0, vi x1, vi y0, vi y1, vi& p00,
                                  vi& p10, vi& p01, vi& p11) {
