@@ -24,11 +24,12 @@ uint64_t pixels(const Scene& s) { return uint64_t(s.width) * uint64_t(s.height);
 /// A level and its mip chain: at most 4/3 of the level.
 uint64_t with_mips(uint64_t level_bytes, bool mipmaps) { return mipmaps ? level_bytes + level_bytes / 3 + 64 : level_bytes; }
 
-/// The samplers' copies of `texels` texels in `format` (Texture2D::packed(), unorm_planes()).
+/// The samplers' copies of `texels` texels in `format` (Texture2D::packed() with its pad texel,
+/// unorm_planes()).
 uint64_t fast_path_bytes(uint64_t texels, tex::Format format) {
   if (format != tex::Format::RGB8 && format != tex::Format::RGBA8) return 0;
-  const bool planes = format == tex::Format::RGB8 && texels <= uint64_t(tex::Texture2D::kMaxPlaneTexels);
-  return texels * (planes ? 4 + 12 : 4);
+  const bool planes = format == tex::Format::RGB8 && texels + 1 <= uint64_t(tex::Texture2D::kMaxPlaneTexels);
+  return (texels + 1) * (planes ? 4 + 12 : 4);
 }
 
 /// A 2D texture's peak while it is built: the source values (image pixels as float and as read,
@@ -116,7 +117,7 @@ MemoryEstimate renderer_memory(const Scene& s) {
   if (c.method == tex::NormalizeMethod::CubeMap) {
     const uint64_t face = uint64_t(c.size) * uint64_t(c.size), texels = 6 * with_mips(face, c.mipmaps);
     // The faces' texels, and their packed copies in the faces and in the cube with its planes.
-    const uint64_t copies = c.format == tex::Format::RGB8 || c.format == tex::Format::RGBA8 ? 4 * texels : 0;
+    const uint64_t copies = c.format == tex::Format::RGB8 || c.format == tex::Format::RGBA8 ? 4 * (texels + 6) : 0;
     add("normalization cube", 6 * with_mips(face * static_cast<uint64_t>(tex::bytes_per_texel(c.format)), c.mipmaps) +
                                   copies + fast_path_bytes(texels, c.format));
   }

@@ -5,6 +5,8 @@
 
 #include "programs/limits.h"
 #include "programs/scene.h"
+#include "textures/normalmap.h"
+#include "textures/normcube.h"
 
 namespace {
 
@@ -43,6 +45,31 @@ TEST(MemoryEstimate, FramebufferPlanesScaleWithPixels) {
   uint64_t sum = 0;
   for (const auto& i : e.items) sum += i.bytes;
   EXPECT_EQ(e.total(), sum);
+}
+
+/// The bytes a texture holds: its levels, and the samplers' packed texels and decoded planes.
+uint64_t held_bytes(const tex::Texture2D& t) {
+  uint64_t n = t.packed().size() * sizeof(uint32_t) + t.unorm_planes().size() * sizeof(float);
+  for (int l = 0; l < t.levels(); ++l) n += t.level(l).data.size();
+  return n;
+}
+
+// The estimate covers what the built textures hold, the samplers' copies included (the decoded
+// planes are three times the texels' bytes of an RGB8 map).
+TEST(MemoryEstimate, TexturesAtLeastWhatTheyHold) {
+  const cgprog::Scene s = cgprog::builtin_scene("torus");
+  const MemoryEstimate e = estimate_memory(s, {}, false, false);
+  const cgprog::Texture2DSpec& nm = s.normal_map;
+  ASSERT_EQ(nm.source, "brick");
+  const tex::Texture2D map = tex::make_normal_map(tex::brick_height_field(nm.size), nm.normal_map, nm.format, nm.mipmaps);
+  EXPECT_FALSE(map.unorm_planes().empty());
+  EXPECT_GE(item(e, "normalMap texture"), held_bytes(map));
+  const cgprog::CubeSpec& c = s.normalize_cube;
+  const tex::TextureCube cube = tex::make_normalization_cube(c.size, c.format, c.encoding, c.mipmaps);
+  uint64_t cube_bytes = cube.packed().size() * sizeof(uint32_t) + cube.unorm_planes().size() * sizeof(float);
+  for (int f = 0; f < 6; ++f) cube_bytes += held_bytes(cube.face(f));
+  EXPECT_FALSE(cube.unorm_planes().empty());
+  EXPECT_GE(item(e, "normalization cube"), cube_bytes);
 }
 
 TEST(MemoryEstimate, LargestFramebufferIsRefusedUnderALimit) {
