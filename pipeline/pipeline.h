@@ -314,17 +314,20 @@ class ThreadPool {
 };
 int default_thread_count();  ///< std::thread::hardware_concurrency(), at least 1
 
-/// A draw with at least this many vertices runs its vertex program over the pool, in chunks of
-/// kVertexChunk vertices (each vertex's output has its own slot, so the result is the same for
-/// any thread count); a smaller one on the caller, where waking the pool would cost more.
-inline constexpr size_t kParallelVertexMin = 16384;
-inline constexpr size_t kVertexChunk = 4096;
+/// A draw with at least this many vertices runs its vertex program over the pool: its vertices in
+/// consecutive parts of at least kVertexPartMin (at most 4 per thread; each vertex's output has
+/// its own slot, so the result is the same for any thread count); a smaller one on the caller,
+/// where waking the pool would cost more than it saves. The torus's 1,680 vertices take 0.1 ms
+/// on one thread, the pool's round trip 1.5–8 µs (BM_PoolRoundTrip).
+inline constexpr size_t kParallelVertexMin = 1024;
+inline constexpr size_t kVertexPartMin = 256;
 /// A draw of at least this many triangles (counted before clipping) is set up and binned over
 /// the pool: its triangles in consecutive parts of at least kSetupPartMin (at most 4 per thread),
 /// each part clipped, set up and binned on its own, then merged so that every tile lists its
-/// triangles in submission order, as a draw set up on the caller does.
-inline constexpr size_t kParallelSetupMin = 16384;
-inline constexpr size_t kSetupPartMin = 4096;
+/// triangles in submission order, as a draw set up on the caller does. (The torus's 1,680
+/// triangles take 0.19 ms on one thread.)
+inline constexpr size_t kParallelSetupMin = 1024;
+inline constexpr size_t kSetupPartMin = 256;
 
 struct DrawOptions {
   ThreadPool* pool = nullptr;  ///< null: inline

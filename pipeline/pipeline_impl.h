@@ -291,10 +291,10 @@ void Pipeline<VP, FP>::draw(Framebuffer& fb, const RasterState& state, std::span
     }
   };
   if (options.pool && options.pool->threads() > 1 && vertices.size() >= kParallelVertexMin) {
-    const size_t chunks = (vertices.size() + kVertexChunk - 1) / kVertexChunk;
-    options.pool->parallel_for(static_cast<int>(chunks), [&](int c) {
-      const size_t begin = static_cast<size_t>(c) * kVertexChunk;
-      transform(begin, std::min(vertices.size(), begin + kVertexChunk));
+    const size_t n = vertices.size();
+    const size_t np = std::clamp<size_t>(n / kVertexPartMin, 1, 4 * static_cast<size_t>(options.pool->threads()));
+    options.pool->parallel_for(static_cast<int>(np), [&](int p) {
+      transform(n * static_cast<size_t>(p) / np, n * (static_cast<size_t>(p) + 1) / np);
     });
   } else {
     transform(0, vertices.size());

@@ -138,13 +138,14 @@ TEST(Determinism, SameImageForAnyThreadCount) {
   }
 }
 
-// A draw of at least kParallelVertexMin vertices runs its vertex program over the pool in chunks
-// (the last one short): the same image and counters as inline, for any thread count.
+// A draw of at least kParallelVertexMin vertices runs its vertex program over the pool in
+// consecutive parts (2,586 vertices: 8 unequal parts at 2 threads, 10 at 3 and 8): the same image
+// and counters as inline, for any thread count.
 TEST(Determinism, AVertexArrayTransformedOverThePoolGivesTheSameBits) {
-  const int tris = static_cast<int>(cgp::kParallelVertexMin / 3 + cgp::kVertexChunk);  // 28671 vertices: 7 chunks
+  const int tris = static_cast<int>(cgp::kParallelVertexMin / 3 + 2 * cgp::kVertexPartMin + 9);
   const auto v = random_scene(tris, 17);
   ASSERT_GE(v.size(), cgp::kParallelVertexMin);
-  ASSERT_NE(v.size() % cgp::kVertexChunk, 0u);
+  ASSERT_EQ(v.size(), 2586u);
   const auto draw = [&](int threads) {
     cgp::Framebuffer fb(200, 160, {.depth = true, .float_color = true});
     fb.clear({0.1f, 0.3f, 0.6f, 0.0f}, 1.0f);
@@ -233,7 +234,7 @@ TEST(Determinism, ASetupOverThePoolGivesTheSameBitsAsTheCallers) {
   EXPECT_GT(a.triangles_clipped, static_cast<uint64_t>(tris) / 20);
   EXPECT_GT(a.triangles_outside, static_cast<uint64_t>(tris) / 40);
   EXPECT_GT(a.triangles_degenerate, static_cast<uint64_t>(tris) / 40);
-  EXPECT_GT(a.triangles_bad_index, 100u);
+  EXPECT_GE(a.triangles_bad_index, static_cast<uint64_t>(tris) / 101);
   EXPECT_GT(a.fragments_passed_depth, 20000u);
   for (int t : {1, 2, 3, 8}) {
     const Out o = draw(t);
