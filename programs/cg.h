@@ -35,7 +35,7 @@ template <class L>
 float4_t<L> tex2D(const sampler2D& sampler, const float2_t<L>& uv) {
   if constexpr (std::is_same_v<L, SimdLanes<tex::simd16::kW>>) {
     tex::simd16::vf r[4];
-    if (tex::fast::sample2D_inline(sampler, uv.x.v, uv.y.v, r)) return {L(r[0]), L(r[1]), L(r[2]), L(r[3])};
+    if (tex::fast::sample2D_inline(sampler, uv.x.v, uv.y.v, r)) [[likely]] return {L(r[0]), L(r[1]), L(r[2]), L(r[3])};
   }
   constexpr int n = lanes_v<L>;
   alignas(64) float s[n], t[n], out[4 * n];
@@ -50,7 +50,7 @@ template <class L>
 float4_t<L> texCUBE(const samplerCUBE& sampler, const float3_t<L>& v) {
   if constexpr (std::is_same_v<L, SimdLanes<tex::simd16::kW>>) {
     tex::simd16::vf r[4];
-    if (tex::fast::sampleCube_inline(sampler, v.x.v, v.y.v, v.z.v, r)) return {L(r[0]), L(r[1]), L(r[2]), L(r[3])};
+    if (tex::fast::sampleCube_inline(sampler, v.x.v, v.y.v, v.z.v, r)) [[likely]] return {L(r[0]), L(r[1]), L(r[2]), L(r[3])};
   }
   constexpr int n = lanes_v<L>;
   alignas(64) float x[n], y[n], z[n], out[4 * n];

@@ -201,12 +201,12 @@ CGT_INLINE bool vwindow_bilinear(const int32_t* base, int w, int h, vi off, vi x
                                  vi& p10, vi& p01, vi& p11) {
 #if defined(__AVX512F__)
   constexpr int kCols = kNarrow ? 8 : 16;
-  if (w < kCols) return false;
+  if (w < kCols) [[unlikely]] return false;
   const __mmask16 all = 0xFFFF;
   alignas(64) int32_t o[kW], a0[kW], a1[kW], b0[kW], b1[kW];
   off.copy_to(o, stdx::vector_aligned);
   const __m512i vo = _mm512_load_si512(o);
-  if (_mm512_cmpneq_epi32_mask(vo, _mm512_set1_epi32(o[0])) != 0) return false;  // another face
+  if (_mm512_cmpneq_epi32_mask(vo, _mm512_set1_epi32(o[0])) != 0) [[unlikely]] return false;  // another face
   x0.copy_to(a0, stdx::vector_aligned), x1.copy_to(a1, stdx::vector_aligned);
   y0.copy_to(b0, stdx::vector_aligned), y1.copy_to(b1, stdx::vector_aligned);
   const int xb = std::clamp(a0[0] - (kCols / 2 - 1), 0, w - kCols), yb = b0[0] - 1;
@@ -219,7 +219,7 @@ CGT_INLINE bool vwindow_bilinear(const int32_t* base, int w, int h, vi off, vi x
   const __m512i ly1 = _mm512_maskz_sub_epi32(all, _mm512_load_si512(b1), vyb);
   if (_mm512_test_epi32_mask(_mm512_or_si512(lx0, lx1), _mm512_set1_epi32(~(kCols - 1))) != 0 ||
       _mm512_test_epi32_mask(_mm512_or_si512(ly0, ly1), _mm512_set1_epi32(~3)) != 0)
-    return false;
+    [[unlikely]] return false;
   const auto row_at = [&](int k) { return base + o[0] + static_cast<ptrdiff_t>(yb + k) * w + xb; };
   const auto row_ok = [&](int k) { return yb + k >= 0 && yb + k < h; };
   const auto out = [](__m512i v) {
@@ -276,11 +276,11 @@ CGT_INLINE bool vwindow_planes(const float* planes, size_t plane_size, int w, in
                                vi y1, vf (&t)[NC][4]) {
 #if defined(__AVX512F__)
   constexpr int kCols = kNarrow ? 8 : 16;
-  if (w < kCols) return false;
+  if (w < kCols) [[unlikely]] return false;
   const __mmask16 all = 0xFFFF;
   alignas(64) int32_t o[kW], a0[kW], a1[kW], b0[kW], b1[kW];
   off.copy_to(o, stdx::vector_aligned);
-  if (_mm512_cmpneq_epi32_mask(_mm512_load_si512(o), _mm512_set1_epi32(o[0])) != 0) return false;  // another face
+  if (_mm512_cmpneq_epi32_mask(_mm512_load_si512(o), _mm512_set1_epi32(o[0])) != 0) [[unlikely]] return false;  // another face
   x0.copy_to(a0, stdx::vector_aligned), x1.copy_to(a1, stdx::vector_aligned);
   y0.copy_to(b0, stdx::vector_aligned), y1.copy_to(b1, stdx::vector_aligned);
   const int xb = std::clamp(a0[0] - (kCols / 2 - 1), 0, w - kCols), yb = b0[0] - 1;
@@ -291,7 +291,7 @@ CGT_INLINE bool vwindow_planes(const float* planes, size_t plane_size, int w, in
   const __m512i ly1 = _mm512_maskz_sub_epi32(all, _mm512_load_si512(b1), vyb);
   if (_mm512_test_epi32_mask(_mm512_or_si512(lx0, lx1), _mm512_set1_epi32(~(kCols - 1))) != 0 ||
       _mm512_test_epi32_mask(_mm512_or_si512(ly0, ly1), _mm512_set1_epi32(~3)) != 0)
-    return false;
+    [[unlikely]] return false;
   const auto row_ok = [&](int k) { return yb + k >= 0 && yb + k < h; };
   const auto put = [&](int c, int k, __m512 v) {
     alignas(64) float r[kW];
@@ -442,7 +442,7 @@ CGT_INLINE void fast_pass(const int32_t* tex, const SlotInfo& L, vf s, vf t, Fas
     if constexpr (!kHw) {
       if (L.planes != nullptr) {  // RGB8 with decoded planes (channel 3: byte 255, 1.0f)
         vf tx[3][4];
-        if (vwindow_planes<3, kInUnit>(L.planes, L.plane_size, L.w0, L.h0, L.off, x0, x1, y0, y1, tx)) {
+        if (vwindow_planes<3, kInUnit>(L.planes, L.plane_size, L.w0, L.h0, L.off, x0, x1, y0, y1, tx)) [[likely]] {
           for (int c = 0; c < NC; ++c)
             r[c] = c < 3 ? w00 * tx[c][0] + w10 * tx[c][1] + w01 * tx[c][2] + w11 * tx[c][3] : w00 + w10 + w01 + w11;
           return;
@@ -607,15 +607,15 @@ CGT_INLINE bool sample2D_inline(const Sampler2D& sp, vf s, vf t, vf (&rgba)[4]) 
   const SamplerState& st = sp.state;
   if (tex == nullptr || tex->levels() == 0 || st.precision != Precision::Exact || st.srgb ||
       !filter_is_linear(st.mag_filter))
-    return false;
+    [[unlikely]] return false;
   const std::vector<uint32_t>& packed = tex->packed();  // empty unless RGB8 / RGBA8
-  if (packed.empty()) return false;
+  if (packed.empty()) [[unlikely]] return false;
   const PackedLevels& T = tex->packed_levels();
   const bool repeat = st.wrap_s == Wrap::Repeat && st.wrap_t == Wrap::Repeat;
   if (!(repeat && T.pow2) && !(st.wrap_s == Wrap::ClampToEdge && st.wrap_t == Wrap::ClampToEdge)) return false;
   if (needs_lod(st, std::min(tex->levels(), kMaxLevels)) &&
       !(st.lod_bias == 0.0f && quads_magnified(s, t, T.fw[0], T.fh[0])))
-    return false;
+    [[unlikely]] return false;
   SlotInfo level0(T, vi(T.off[0]), 0);
   if (!tex->unorm_planes().empty()) level0.planes = tex->unorm_planes().data(), level0.plane_size = packed.size();
   level0_linear<false>(reinterpret_cast<const int32_t*>(packed.data()), level0, repeat,
@@ -639,10 +639,10 @@ CGT_INLINE bool sampleCube_inline(const SamplerCube& sp, vf x, vf y, vf z, vf (&
   if (sp.method != NormalizeMethod::CubeMap || cube == nullptr || sp.renormalize || st.seamless ||
       st.precision != Precision::Exact || st.srgb || !filter_is_linear(st.mag_filter) ||
       st.wrap_s != Wrap::ClampToEdge || st.wrap_t != Wrap::ClampToEdge)
-    return false;
+    [[unlikely]] return false;
   const std::vector<uint32_t>& packed = cube->packed();  // empty unless every face is RGB8 / RGBA8
   const int levels = cube->face(0).levels();
-  if (levels == 0 || packed.empty() || needs_lod(st, std::min(levels, kMaxLevels))) return false;
+  if (levels == 0 || packed.empty() || needs_lod(st, std::min(levels, kMaxLevels))) [[unlikely]] return false;
   const PackedLevels& T = cube->packed_levels();
   const int32_t off0 = T.off[0], stride = T.off[kMaxLevels] - T.off[0];
   bool strided = true;
