@@ -183,7 +183,9 @@ CGT_INLINE void vgather_bilinear(const int32_t* base, vi row0, vi row1, vi x0, v
 
 /// The same 4 bilinear texels when every lane's footprint lies in one window of 4 rows of one
 /// level (w x h texels): the window starts at lane 0's row minus one, and its rows are vector loads
-/// (rows outside the level are never loaded: no lane indexes them). The texels are the ones the
+/// (rows outside the level are never loaded: no lane indexes them). Not at the lanes' least row:
+/// that holds more of the torus's batches (74 % / 82 % instead of 48 % / 72 % at 1024²) but
+/// measured up to 8 % slower on the walls, whose loads then wait for a reduction (bench/README.md). The texels are the ones the
 /// gathers would fetch, so nothing changes in the result. False (nothing written) when some lane
 /// lies outside the window or on another face (offset), and without AVX-512.
 ///   - kNarrow (cube faces): 4 rows x 8 texels from lane 0's column minus 3, moved inside the level
