@@ -185,9 +185,10 @@ CGT_INLINE void vgather_bilinear(const int32_t* base, vi row0, vi row1, vi x0, v
 /// level (w x h texels): the window starts at lane 0's row minus one, and its rows are vector loads
 /// (rows outside the level are never loaded: no lane indexes them). Not at the lanes' least row:
 /// that holds more of the torus's batches (74 % / 82 % instead of 48 % / 72 % at 1024²) but
-/// measured up to 8 % slower on the walls, whose loads then wait for a reduction (bench/README.md). The texels are the ones the
-/// gathers would fetch, so nothing changes in the result. False (nothing written) when some lane
-/// lies outside the window or on another face (offset), and without AVX-512.
+/// measured up to 8 % slower on the walls, whose loads then wait for a reduction (bench/README.md).
+/// The texels are the ones the gathers would fetch, so nothing changes in the result. False
+/// (nothing written) when some lane lies outside the window or on another face (offset), and
+/// without AVX-512.
 ///   - kNarrow (cube faces): 4 rows x 8 texels from lane 0's column minus 3, moved inside the level
 ///     (w >= 8), as one 32-entry table: one permute per texel vector. A face's texels span many
 ///     pixels, so a batch's 16 lanes mostly lie within a texel or two of each other.
