@@ -318,14 +318,15 @@ int default_thread_count();  ///< std::thread::hardware_concurrency(), at least 
 /// consecutive parts of at least kVertexPartMin (at most 4 per thread; each vertex's output has
 /// its own slot, so the result is the same for any thread count); a smaller one on the caller,
 /// where waking the pool would cost more than it saves. The torus's 1,680 vertices take 0.1 ms
-/// on one thread, the pool's round trip 1.5–8 µs (BM_PoolRoundTrip).
+/// on one thread; a round trip of the pool, whose threads sleep between batches, 22–27 µs on the
+/// 2-core machine (BM_PoolRoundTrip, bench/README.md).
 inline constexpr size_t kParallelVertexMin = 1024;
 inline constexpr size_t kVertexPartMin = 256;
 /// A draw of at least this many triangles (counted before clipping) is set up and binned over
 /// the pool: its triangles in consecutive parts of at least kSetupPartMin (at most 4 per thread),
 /// each part clipped, set up and binned on its own, then merged so that every tile lists its
 /// triangles in submission order, as a draw set up on the caller does. (The torus's 1,680
-/// triangles take 0.19 ms on one thread.)
+/// triangles take 0.15–0.19 ms on one thread; over the pool they take two round trips.)
 inline constexpr size_t kParallelSetupMin = 1024;
 inline constexpr size_t kSetupPartMin = 256;
 
