@@ -265,6 +265,15 @@ void raster_dispatch(const TriangleSetup<VaryingLayout<VP, FP>::K>& su,
   else raster_dispatch_dump<VP, FP, L, false>(su, sh, fu, pool, scratch, total);
 }
 
+/// n items (vertices, triangles) in consecutive parts for the pool: parts of at least part_min
+/// items (one part below that), at most 4 per thread; part p is [part_begin(p), part_begin(p + 1)).
+struct Parts {
+  size_t n, count;
+  Parts(size_t items, size_t part_min, int threads)
+      : n(items), count(std::clamp<size_t>(items / part_min, 1, 4 * static_cast<size_t>(threads))) {}
+  size_t part_begin(size_t p) const { return n * p / count; }
+};
+
 }  // namespace detail
 
 template <class VP, class FP>
@@ -291,10 +300,9 @@ void Pipeline<VP, FP>::draw(Framebuffer& fb, const RasterState& state, std::span
     }
   };
   if (options.pool && options.pool->threads() > 1 && vertices.size() >= kParallelVertexMin) {
-    const size_t n = vertices.size();
-    const size_t np = std::clamp<size_t>(n / kVertexPartMin, 1, 4 * static_cast<size_t>(options.pool->threads()));
-    options.pool->parallel_for(static_cast<int>(np), [&](int p) {
-      transform(n * static_cast<size_t>(p) / np, n * (static_cast<size_t>(p) + 1) / np);
+    const detail::Parts split(vertices.size(), kVertexPartMin, options.pool->threads());
+    options.pool->parallel_for(static_cast<int>(split.count), [&](int p) {
+      transform(split.part_begin(static_cast<size_t>(p)), split.part_begin(static_cast<size_t>(p) + 1));
     });
   } else {
     transform(0, vertices.size());
@@ -327,7 +335,8 @@ void Pipeline<VP, FP>::draw(Framebuffer& fb, const RasterState& state, std::span
       if (in_range(a, b, c)) tri.insert(tri.end(), {a, b, c});
     });
     const size_t n = tri.size() / 3;
-    const size_t np = std::clamp<size_t>(n / kSetupPartMin, 1, 4 * static_cast<size_t>(threads));
+    const detail::Parts split(n, kSetupPartMin, threads);
+    const size_t np = split.count;
     if (scratch.parts.size() < np) scratch.parts.resize(np);
     // By reference: `scratch` named inside the job would be the pool thread's own.
     std::vector<FrameStats>& part_stats = scratch.part_stats;
@@ -335,7 +344,7 @@ void Pipeline<VP, FP>::draw(Framebuffer& fb, const RasterState& state, std::span
     parts.reserve(np);
     for (size_t p = 0; p < np; ++p) parts.emplace_back(fb, state, scratch.parts[p]);
     options.pool->parallel_for(static_cast<int>(np), [&](int p) {
-      const size_t begin = n * static_cast<size_t>(p) / np, end = n * (static_cast<size_t>(p) + 1) / np;
+      const size_t begin = split.part_begin(static_cast<size_t>(p)), end = split.part_begin(static_cast<size_t>(p) + 1);
       detail::TriangleSetup<K>& part = parts[static_cast<size_t>(p)];
       FrameStats& ps = part_stats[static_cast<size_t>(p)];
       part.reserve(end - begin);
