@@ -5,8 +5,10 @@
 //   - ScalarLanes<N>     N values held in a plain array, every operation a scalar loop: the exact
 //                        reference the SIMD path is tested against;
 //   - SimdLanes<N>       N values in one std::experimental::simd register group: the fast path.
-// Fragment lanes always come in whole 2x2 quads (N % 4 == 0); lane i of a batch is pixel
+// Fragment lanes come in whole 2x2 quads (N % 4 == 0); lane i of a batch is pixel
 // (quad q = i/4, x = i&1, y = (i>>1)&1), so ddx/ddy and texture LOD read neighbours inside a quad.
+// The one exception is a batch of single pixels (PixelLanes below), which the pipeline builds only
+// for programs that declare they need no neighbour but the one it provides.
 //
 // Both lane kinds perform the same IEEE-754 single-precision operations in the same order (the
 // build disables FMA contraction), so their results are bit-identical; tests/pipeline checks it.
@@ -292,6 +294,20 @@ inline float floor(float x) { return std::floor(x); }
 template <class L> requires(!std::is_same_v<L, float>) L floor(const L& x) {
   return map_lanes(x, [](float a) { return std::floor(a); });
 }
+
+/// A batch of single-pixel lanes (pipeline/raster.h packs the live pixels of partly live 4x4
+/// blocks this way, for fragment programs that declare a kLodInput): each lane's quad
+/// differences of that one input, computed from its whole quad before the pixel was packed, so
+/// that tex2D at that input takes the level of detail the quad gives (programs/cg.h). Set for the
+/// duration of one fragment-program call on this thread; null for batches of whole quads.
+struct PixelLanes {
+  const void* input;  ///< the Input member (a float2) the differences are of
+  const float* dsdx;  ///< per lane: s at the quad's second pixel − s at its first
+  const float* dtdx;
+  const float* dsdy;  ///< per lane: s at the quad's third pixel − s at its first
+  const float* dtdy;
+};
+inline thread_local const PixelLanes* t_pixel_lanes = nullptr;
 
 /// Screen-space derivatives inside each 2x2 quad (coarse: one value per quad, as the GL allows
 /// and as the texture LOD uses). ddx = right column − left column of the quad's top row,

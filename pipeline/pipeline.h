@@ -338,6 +338,10 @@ struct DrawOptions {
   /// With a Less or LEqual depth test, skip a triangle's 16x16 blocks that lie wholly behind the
   /// depths already stored there (the image is the same; off only to compare, as the tests do).
   bool depth_bounds = true;
+  /// For fragment programs that declare a kLodInput (pipeline/raster.h): shade the live pixels of
+  /// partly live 4x4 blocks as lanes of single pixels, without helper lanes (the image is the same;
+  /// off only to compare).
+  bool pixel_lanes = true;
 };
 
 /// What an instantiated pipeline does (`cgpipe run … --explain`).

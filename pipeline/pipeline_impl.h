@@ -375,7 +375,7 @@ void Pipeline<VP, FP>::draw(Framebuffer& fb, const RasterState& state, std::span
   detail::RasterShared<K> sh{&su, target.rgba8, target.rgba32f, depth ? target.depth : nullptr,
                              fb.width(), fb.height(), state.depth_func, state.depth_write,
                              options.dumps ? &dump : nullptr, target.clear, target.depth, target.clean,
-                             options.depth_bounds};
+                             options.depth_bounds, options.pixel_lanes};
   size_t first_new = 0;
   if (options.dumps) {
     dump.d = options.dumps;
@@ -452,6 +452,12 @@ Explanation Pipeline<VP, FP>::explain(const RasterState& state, const Framebuffe
   if (depth && (state.depth_func == CompareFunc::Less || state.depth_func == CompareFunc::LEqual))
     e.stages.push_back("depth bounds per 16x16 block (a triangle wholly behind the stored depths skips the block)");
   if (Layout::K > 0) e.stages.push_back("perspective-correct interpolation");
+  if constexpr (detail::pixel_lanes_possible<VP, FP, cg::SimdLanes<cg::kNativeLanes>, false>()) {
+    if (lanes == LaneMode::Simd)
+      e.stages.push_back("batches of single pixels for partly live 4x4 blocks (no helper lanes; tex2D's level of "
+                         "detail from " + std::string(FP::kLodInput) +
+                         "'s quad differences; when no cube lookup takes a level of detail)");
+  }
   e.stages.push_back("fragment program");
   e.stages.push_back(fb.format().float_color ? "colour write (RGBA8 and RGBA32F)" : "colour write (RGBA8)");
   for (int j = 0; j < Layout::kInputs; ++j)

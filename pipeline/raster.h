@@ -60,8 +60,10 @@ namespace cgp::detail {
 inline constexpr __mmask16 kAll = 0xFFFF;
 #endif
 }  // namespace cgp::detail
+#include <concepts>
 #include <mutex>
 #include <string>
+#include <string_view>
 #include <type_traits>
 #include <vector>
 
@@ -187,7 +189,32 @@ struct RasterShared {
   /// cleared; with a pending clear, a tile that is clean and not shaded is left as it is.
   uint8_t* clean = nullptr;
   bool depth_bounds = true;  ///< DrawOptions::depth_bounds
+  bool pixel_lanes = true;   ///< DrawOptions::pixel_lanes
 };
+
+/// Fragment programs that declare kLodInput: the only quad neighbours they read are those of
+/// tex2D's level of detail at that input itself, and pixel_lanes(uniforms) says whether their
+/// other lookups read none (cube maps without a level of detail).
+template <class FP>
+concept DeclaresLodInput = requires(const typename FP::Uniforms& u) {
+  { FP::kLodInput } -> std::convertible_to<std::string_view>;
+  { FP::pixel_lanes(u) } -> std::convertible_to<bool>;
+};
+
+/// Whether the tile rasterizer can pack the live pixels of partly live 4x4 blocks into batches of
+/// single pixels for this program pair and lane type (16 lanes with AVX-512, not dumping).
+template <class VP, class FP, class L, bool kDump>
+constexpr bool pixel_lanes_possible() {
+#if CGP_RASTER_AVX512
+  if constexpr (DeclaresLodInput<FP>) {
+    using Layout = VaryingLayout<VP, FP>;
+    constexpr int j = Layout::input_index(FP::kLodInput);
+    static_assert(j >= 0 && Layout::fcomp[j < 0 ? 0 : j] == 2, "cgpipe: kLodInput must name a float2 input");
+    return cg::lanes_v<L> == 16 && !kDump && std::is_same_v<L, cg::SimdLanes<16>>;
+  }
+#endif
+  return false;
+}
 
 /// Row-major 4x4 mask (bit 4*y + x) -> quad-lane order (bit 4*q + l, q = 2*qy + qx, l = 2*ly +
 /// lx). Pixel (x, y) = (2*qx + lx, 2*qy + ly) is bit 8*qy + 4*ly + 2*qx + lx in the one and
@@ -216,6 +243,22 @@ class TileRaster {
   static_assert(N % 4 == 0, "fragment batches are whole 2x2 quads");
   using Ctx = std::conditional_t<kDump, DumpCtx<L>, NullCtx>;
   using Tri = SetupTri<K>;
+  static constexpr bool kPixelLanes = pixel_lanes_possible<VP, FP, L, kDump>();
+  static constexpr int kLodIndex = [] {
+    if constexpr (kPixelLanes) return Layout::input_index(FP::kLodInput);
+    else return 0;
+  }();
+
+  /// Live pixels of partly live 4x4 blocks, one per lane, in rasterization order (kPixelLanes):
+  /// their K varyings, then the four quad differences of kLodInput (cg::PixelLanes), row r at
+  /// soa[r * kCap + lane]. An append of up to 16 lanes starts below N, hence 2N lanes a row.
+  struct PixelBatch {
+    static constexpr int kRows = K + 4;
+    static constexpr int kCap = 2 * N;
+    alignas(64) float soa[kRows * kCap] = {};
+    alignas(64) int32_t px[kCap] = {}, py[kCap] = {};
+    int n = 0;
+  };
 
   /// Up to Q quads for one call of the fragment program, in the order they are written.
   struct Batch {
@@ -243,7 +286,11 @@ class TileRaster {
 
  public:
   TileRaster(const RasterShared<K>& sh, const typename FP::Uniforms& fu, FrameStats& st)
-      : sh_(sh), fu_(fu), out_(st), ctx_(make_ctx(sh)) {}
+      : sh_(sh), fu_(fu), out_(st), ctx_(make_ctx(sh)) {
+#if CGP_RASTER_AVX512
+    if constexpr (kPixelLanes) pixels_ = sh.pixel_lanes && FP::pixel_lanes(fu);
+#endif
+  }
 
   void run_tile(uint32_t tile) {
     const TriangleSetup<K>& su = *sh_.setup;
@@ -281,6 +328,9 @@ class TileRaster {
       else ++st_.tiles_empty;
     }
     flush(part_);  // the tile's last quads (a batch may hold quads of several triangles)
+#if CGP_RASTER_AVX512
+    if constexpr (kPixelLanes) flush_pixels(pix_);
+#endif
     out_ += st_;  // counted locally: no cache line shared with other threads' tiles
   }
 
@@ -676,6 +726,27 @@ class TileRaster {
       barycentrics<0>(x, y, b);
     }
     live_any_ = true;
+#if CGP_RASTER_AVX512
+    if constexpr (kPixelLanes) {
+      if (pixels_) {
+        // Every pixel live: a batch of its own, as below. Otherwise the live pixels join the
+        // batch of single pixels.
+        if (live == 0xFFFFu) {
+          if (pixels_hold_block(x, y)) flush_pixels(pix_);
+          Batch& w = whole_;
+          interpolate(b, w.soa, N);
+          for (int q = 0; q < 4; ++q) w.add_quad(x, y, q, cov, live);
+          w.full_block = true;
+          flush(w);
+          return;
+        }
+        alignas(64) float blk[K * 16];
+        interpolate(b, blk, 16);
+        append_pixels(x, y, cov, live, blk);
+        return;
+      }
+    }
+#endif
     if constexpr (Q == 4) {
       if ((live & 0x000Fu) && (live & 0x00F0u) && (live & 0x0F00u) && (live & 0xF000u)) {
         // Four live quads: the block is a batch of its own, interpolated straight into it and
@@ -768,6 +839,95 @@ class TileRaster {
 #endif
   }
 
+#if CGP_RASTER_AVX512
+  /// Whether a pixel of the 4x4 block at (x, y) waits in the batch of single pixels.
+  bool pixels_hold_block(int x, int y) const {
+    const PixelBatch& p = pix_;
+    const __mmask16 valid = static_cast<__mmask16>((1u << p.n) - 1u);  // n < 16 between appends
+    const __m512i hi = _mm512_set1_epi32(~3);
+    const __m512i bx = _mm512_maskz_and_epi32(kAll, _mm512_load_si512(p.px), hi);
+    const __m512i by = _mm512_maskz_and_epi32(kAll, _mm512_load_si512(p.py), hi);
+    return (_mm512_mask_cmpeq_epi32_mask(valid, bx, _mm512_set1_epi32(x)) &
+            _mm512_mask_cmpeq_epi32_mask(valid, by, _mm512_set1_epi32(y))) != 0;
+  }
+
+  /// Appends the live pixels of the 4x4 block at (x, y) (quad-lane order, blk its K interpolated
+  /// rows of 16 lanes) to the batch of single pixels, each with its quad's differences of
+  /// kLodInput, and counts their quads as flush does; shades the first N when N are waiting.
+  void append_pixels(int x, int y, unsigned cov, unsigned live, const float* blk) {
+    for (int q = 0; q < 4; ++q) {
+      const unsigned lq = (live >> (4 * q)) & 0xFu;
+      if (!lq) continue;
+      const int nc = std::popcount((cov >> (4 * q)) & 0xFu);
+      ++st_.quads;
+      st_.fragments_shaded += static_cast<uint64_t>(nc);
+      st_.helper_lanes += static_cast<uint64_t>(4 - nc);
+      st_.fragments_passed_depth += static_cast<uint64_t>(std::popcount(lq));
+    }
+    PixelBatch& p = pix_;
+    constexpr int C = PixelBatch::kCap;
+    const auto m = static_cast<__mmask16>(live);
+    for (int f = 0; f < K; ++f)
+      _mm512_storeu_ps(p.soa + f * C + p.n, _mm512_maskz_compress_ps(m, _mm512_load_ps(blk + f * 16)));
+    // Each lane's quad's first, second and third pixel (lanes 4q, 4q + 1, 4q + 2).
+    const __m512i i0 = _mm512_setr_epi32(0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12);
+    const __m512i i1 = _mm512_maskz_add_epi32(kAll, i0, _mm512_set1_epi32(1));
+    const __m512i i2 = _mm512_maskz_add_epi32(kAll, i0, _mm512_set1_epi32(2));
+    constexpr int o = Layout::offset[kLodIndex];
+    const __m512 s = _mm512_load_ps(blk + o * 16), t = _mm512_load_ps(blk + (o + 1) * 16);
+    const __m512 s0 = _mm512_maskz_permutexvar_ps(kAll, i0, s), t0 = _mm512_maskz_permutexvar_ps(kAll, i0, t);
+    const __m512 d[4] = {_mm512_sub_ps(_mm512_maskz_permutexvar_ps(kAll, i1, s), s0),
+                         _mm512_sub_ps(_mm512_maskz_permutexvar_ps(kAll, i1, t), t0),
+                         _mm512_sub_ps(_mm512_maskz_permutexvar_ps(kAll, i2, s), s0),
+                         _mm512_sub_ps(_mm512_maskz_permutexvar_ps(kAll, i2, t), t0)};
+    for (int k = 0; k < 4; ++k) _mm512_storeu_ps(p.soa + (K + k) * C + p.n, _mm512_maskz_compress_ps(m, d[k]));
+    const __m512i dx = _mm512_setr_epi32(0, 1, 0, 1, 2, 3, 2, 3, 0, 1, 0, 1, 2, 3, 2, 3);
+    const __m512i dy = _mm512_setr_epi32(0, 0, 1, 1, 0, 0, 1, 1, 2, 2, 3, 3, 2, 2, 3, 3);
+    _mm512_storeu_si512(p.px + p.n, _mm512_maskz_compress_epi32(m, _mm512_maskz_add_epi32(kAll, dx, _mm512_set1_epi32(x))));
+    _mm512_storeu_si512(p.py + p.n, _mm512_maskz_compress_epi32(m, _mm512_maskz_add_epi32(kAll, dy, _mm512_set1_epi32(y))));
+    p.n += std::popcount(live);
+    if (p.n >= N) flush_pixels(p);
+  }
+
+  /// Shade the first (up to N) pixels of the batch of single pixels and write them; the rest
+  /// move down. Padding lanes repeat lane 0 and are not written.
+  CGP_FLATTEN void flush_pixels(PixelBatch& p) {
+    if (p.n == 0) return;
+    constexpr int C = PixelBatch::kCap;
+    const int m = std::min(p.n, N);
+    for (int r = 0; r < PixelBatch::kRows; ++r)
+      for (int i = m; i < N; ++i) p.soa[r * C + i] = p.soa[r * C];
+    typename FP::template Input<L> in;
+    Layout::template fill_input<L>(in, p.soa, C);
+    constexpr auto bindings = FP::template Input<L>::bindings();
+    const cg::PixelLanes lanes{&(in.*(std::get<kLodIndex>(bindings).member)), p.soa + K * C, p.soa + (K + 1) * C,
+                               p.soa + (K + 2) * C, p.soa + (K + 3) * C};
+    cg::t_pixel_lanes = &lanes;
+    const cg::float4_t<L> c = FP::template main<L, Ctx>(in, fu_, ctx_);
+    cg::t_pixel_lanes = nullptr;
+    alignas(64) float col[4][N];
+    for (int k = 0; k < 4; ++k) cg::store_lanes(c[k], col[k]);
+    alignas(64) uint32_t packed[N];
+    pack_rgba8(col, packed);
+    uint8_t* const rgba8 = sh_.rgba8;
+    float* const rgba32f = sh_.rgba32f;
+    const size_t W = static_cast<size_t>(sh_.W);
+    for (int i = 0; i < m; ++i) {
+      const size_t px = static_cast<size_t>(p.py[i]) * W + static_cast<size_t>(p.px[i]);
+      std::memcpy(rgba8 + px * 4, &packed[i], 4);
+      if (rgba32f)
+        for (int k = 0; k < 4; ++k) rgba32f[px * 4 + k] = col[k][i];
+    }
+    const int rest = p.n - m;
+    if (rest > 0) {  // lanes N … 2N − 1 down, whole rows of N (fixed-size copies)
+      for (int r = 0; r < PixelBatch::kRows; ++r) std::memcpy(p.soa + r * C, p.soa + r * C + N, sizeof(float) * N);
+      std::memcpy(p.px, p.px + N, sizeof(int32_t) * N);
+      std::memcpy(p.py, p.py + N, sizeof(int32_t) * N);
+    }
+    p.n = rest;
+  }
+#endif
+
   /// Shade the batched quads and write their live pixels. flatten: the fragment program and every
   /// Cg helper it calls are inlined into the batch loop (GCC 12 otherwise leaves expand, saturate
   /// and the fixed_size simd operators out of line).
@@ -850,6 +1010,11 @@ class TileRaster {
   unsigned zstale_ = 0;               // blocks written since their bound was read, bit block16_index
   Batch part_;   // quads of partly live 4x4 blocks, packed in rasterization order
   Batch whole_;  // (16 lanes) one 4x4 block whose four quads are live, shaded at once
+#if CGP_RASTER_AVX512
+  bool pixels_ = false;  // kPixelLanes and in use: partly live blocks go to pix_, not part_
+  struct NoPixelBatch {};
+  [[no_unique_address]] std::conditional_t<kPixelLanes, PixelBatch, NoPixelBatch> pix_;
+#endif
 };
 
 }  // namespace cgp::detail

@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstddef>
+#include <string_view>
 #include <tuple>
 #include <type_traits>
 #include <utility>
@@ -114,21 +115,28 @@ struct VaryingLayout {
     for (int c = 0; c < fcomp[J]; ++c) var[offset[J] + c] = m[c];
   }
 
-  /// Fill a fragment Input<L> from SoA lanes: soa[f * N + lane] for interpolated float f.
+  /// The fragment Input binding named `name`, or -1.
+  static constexpr int input_index(std::string_view name) {
+    for (int j = 0; j < kInputs; ++j)
+      if (std::string_view(fname[j]) == name) return j;
+    return -1;
+  }
+
+  /// Fill a fragment Input<L> from SoA lanes: soa[f * stride + lane] for interpolated float f
+  /// (stride: lanes_v<L> unless given).
   template <class L>
-  static void fill_input(typename FP::template Input<L>& in, const float* soa) {
-    fill_inputs<L>(in, soa, std::make_index_sequence<kInputs>{});
+  static void fill_input(typename FP::template Input<L>& in, const float* soa, int stride = cg::lanes_v<L>) {
+    fill_inputs<L>(in, soa, stride, std::make_index_sequence<kInputs>{});
   }
   template <class L, size_t... J>
   static void fill_inputs([[maybe_unused]] typename FP::template Input<L>& in, [[maybe_unused]] const float* soa,
-                          std::index_sequence<J...>) {
+                          [[maybe_unused]] int stride, std::index_sequence<J...>) {
     [[maybe_unused]] constexpr auto b = FP::template Input<L>::bindings();
-    (fill_one<L, J>(in.*(std::get<J>(b).member), soa), ...);
+    (fill_one<L, J>(in.*(std::get<J>(b).member), soa, stride), ...);
   }
   template <class L, size_t J, class M>
-  static void fill_one(M& m, const float* soa) {
-    constexpr int N = cg::lanes_v<L>;
-    for (int c = 0; c < fcomp[J]; ++c) m[c] = cg::load_lanes<L>(soa + (offset[J] + c) * N);
+  static void fill_one(M& m, const float* soa, int stride) {
+    for (int c = 0; c < fcomp[J]; ++c) m[c] = cg::load_lanes<L>(soa + (offset[J] + c) * stride);
   }
 };
 

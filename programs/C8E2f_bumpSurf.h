@@ -30,6 +30,12 @@ struct C8E2f_bumpSurf {
     cg::samplerCUBE normalizeCube{};
   };
 
+  /// The only quad neighbours this program reads are those of tex2D's level of detail at
+  /// normalMapTexCoord itself; when the cube lookups read none either, the pipeline may shade
+  /// single pixels instead of whole quads (pipeline/raster.h, cg::PixelLanes).
+  static constexpr std::string_view kLodInput = "normalMapTexCoord";
+  static bool pixel_lanes(const Uniforms& u) { return !tex::reads_quad(u.normalizeCube); }
+
   template <class L>
   struct Input {
     cg::float2_t<L> normalMapTexCoord;  // : TEXCOORD0

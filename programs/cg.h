@@ -13,6 +13,8 @@
 #pragma once
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <type_traits>
 
 #include "pipeline/cg_types.h"
@@ -31,17 +33,31 @@ float3_t<L> expand(const float3_t<L>& v) {
 }
 
 /// tex2D(sampler, uv) for lanes_v<L> fragments at once (whole 2x2 quads when lanes_v<L> % 4 == 0).
+/// In a batch of single pixels (cg::PixelLanes), the level of detail comes from each lane's quad
+/// differences of the declared input, which must be uv itself.
 template <class L>
 float4_t<L> tex2D(const sampler2D& sampler, const float2_t<L>& uv) {
+  [[maybe_unused]] tex::LaneDerivatives d{};
+  [[maybe_unused]] const tex::LaneDerivatives* pd = nullptr;
   if constexpr (std::is_same_v<L, SimdLanes<tex::simd16::kW>>) {
+    if (const PixelLanes* p = t_pixel_lanes) {
+      if (p->input != static_cast<const void*>(&uv)) [[unlikely]] {
+        std::fputs("cgpipe: internal error: tex2D in a batch of single pixels at an input other than its kLodInput\n",
+                   stderr);
+        std::abort();
+      }
+      d = {p->dsdx, p->dtdx, p->dsdy, p->dtdy};
+      pd = &d;
+    }
     tex::simd16::vf r[4];
-    if (tex::fast::sample2D_inline(sampler, uv.x.v, uv.y.v, r)) [[likely]] return {L(r[0]), L(r[1]), L(r[2]), L(r[3])};
+    if (tex::fast::sample2D_inline(sampler, uv.x.v, uv.y.v, pd, r)) [[likely]] return {L(r[0]), L(r[1]), L(r[2]), L(r[3])};
   }
   constexpr int n = lanes_v<L>;
   alignas(64) float s[n], t[n], out[4 * n];
   store_lanes(uv.x, s);
   store_lanes(uv.y, t);
-  tex::sample2D(sampler, s, t, n, out);
+  if (pd != nullptr) tex::sample2D(sampler, s, t, *pd, n, out);
+  else tex::sample2D(sampler, s, t, n, out);
   return {load_lanes<L>(out), load_lanes<L>(out + n), load_lanes<L>(out + 2 * n), load_lanes<L>(out + 3 * n)};
 }
 

@@ -266,6 +266,7 @@ RenderResult Renderer::render(cgp::ThreadPool* pool) {
   cgp::DrawOptions o;
   o.pool = pool;
   o.lanes = p.options.lanes;
+  o.pixel_lanes = p.options.pixel_lanes;
   o.stats = p.options.stats ? &r.stats : nullptr;
   o.dumps = p.options.dumps.empty() ? nullptr : &r.dumps;
   p.draw(r.framebuffer, o);

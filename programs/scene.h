@@ -118,6 +118,7 @@ struct RenderOptions {
   bool float_color = false;               ///< keep an RGBA32F buffer (for -o x.exr)
   std::vector<std::string> dumps;         ///< --dump names
   bool stats = false;
+  bool pixel_lanes = true;  ///< cgp::DrawOptions::pixel_lanes (off only to compare)
 };
 
 struct RenderResult {

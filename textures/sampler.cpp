@@ -285,6 +285,15 @@ void lane_lambdas(const float* s, const float* t, int n, float w0, float h0, flo
   }
 }
 
+/// lambda for lanes 0 … m−1 of base + i, each from its own quad's differences (LaneDerivatives):
+/// the operations lane_lambdas performs on the quad's lanes.
+void lane_lambdas(const LaneDerivatives& d, int base, int m, float w0, float h0, float bias, float* lam) {
+  for (int i = 0; i < m; ++i) {
+    const int k = base + i;
+    lam[i] = quad_lambda(d.dsdx[k] * w0, d.dtdx[k] * h0, d.dsdy[k] * w0, d.dtdy[k] * h0, bias);
+  }
+}
+
 /// Sample one lane (2D or one cube face) given its levels and lambda. Writes 4 floats to res.
 template <class K>
 CGT_INLINE void sample_lane(const LevelView* views, int q, const SamplerState& st, float lambda, float s, float t,
@@ -318,7 +327,7 @@ CGT_INLINE void sample_lane(const LevelView* views, int q, const SamplerState& s
 
 template <class K>
 void sample2D_impl(const Texture2D& tex, const SamplerState& st, const float* s, const float* t, int n, float* out,
-                   float lod, uint64_t& texels) {
+                   float lod, const LaneDerivatives* d, uint64_t& texels) {
   LevelView views[kMaxLevels];
   const int nl = fill_levels(tex, views);
   const int q = nl - 1;
@@ -328,7 +337,8 @@ void sample2D_impl(const Texture2D& tex, const SamplerState& st, const float* s,
     const int m = std::min(kChunk, n - base);
     // Chunks are multiples of 4, so quads never straddle a chunk and n % 4 decides as for the whole call.
     if (needs_lod(st, nl)) {
-      if (n % 4 == 0) lane_lambdas(s + base, t + base, m, views[0].fw, views[0].fh, lod, st.lod_bias, lam);
+      if (d != nullptr) lane_lambdas(*d, base, m, views[0].fw, views[0].fh, st.lod_bias, lam);
+      else if (n % 4 == 0) lane_lambdas(s + base, t + base, m, views[0].fw, views[0].fh, lod, st.lod_bias, lam);
       else std::fill(lam, lam + m, lod + st.lod_bias);
     } else {
       std::fill(lam, lam + m, 0.0f);
@@ -738,7 +748,7 @@ CGT_FLATTEN void level0_chunk(const int32_t* tex, const SlotInfo& info, vf s, vf
 
 template <int NC, bool kHw, Wrap WS, Wrap WT>
 void sample2D_fast(const Texture2D& tex, const SamplerState& st, const float* s, const float* t, int n, float* out,
-                   float lod, uint64_t& texels) {
+                   float lod, const LaneDerivatives* d, uint64_t& texels) {
   const PackedLevels& T = tex.packed_levels();
   const int nl = std::min(tex.levels(), kMaxLevels);
   const int q = nl - 1;
@@ -750,7 +760,7 @@ void sample2D_fast(const Texture2D& tex, const SamplerState& st, const float* s,
   // or quads_magnified).
   const SlotInfo level0(T, vi(T.off[0]), 0);
   const bool lin0 = filter_is_linear(st.mag_filter);
-  const bool quad_lod = lod_needed && n % 4 == 0;
+  const bool quad_lod = lod_needed && n % 4 == 0 && d == nullptr;
   FastLanes L;
   for (int base = 0; base < n; base += kW) {
     const int m = std::min(kW, n - base);
@@ -760,7 +770,8 @@ void sample2D_fast(const Texture2D& tex, const SamplerState& st, const float* s,
       continue;
     }
     if (lod_needed) {
-      if (n % 4 == 0) lane_lambdas(s + base, t + base, m, T.fw[0], T.fh[0], lod, st.lod_bias, lam);
+      if (d != nullptr) lane_lambdas(*d, base, m, T.fw[0], T.fh[0], st.lod_bias, lam);
+      else if (n % 4 == 0) lane_lambdas(s + base, t + base, m, T.fw[0], T.fh[0], lod, st.lod_bias, lam);
       else std::fill(lam, lam + m, lod + st.lod_bias);
     }
     std::memcpy(L.s, s + base, sizeof(float) * static_cast<size_t>(m));
@@ -907,7 +918,8 @@ bool fast_applies_cube(const SamplerCube& sampler) {
 CubeCoord cube_face_coord(float x, float y, float z) { return select_face(x, y, z); }
 
 namespace {
-void sample2D_any(const Sampler2D& sampler, const float* s, const float* t, int n, float* out, float lod, bool fast) {
+void sample2D_any(const Sampler2D& sampler, const float* s, const float* t, int n, float* out, float lod, bool fast,
+                 const LaneDerivatives* d = nullptr) {
   if (n <= 0) return;
   if (sampler.texture == nullptr || sampler.texture->levels() == 0) {
     // An unbound unit samples as GL's incomplete texture: (0, 0, 0, 1).
@@ -919,10 +931,10 @@ void sample2D_any(const Sampler2D& sampler, const float* s, const float* t, int 
   if (fast && fast_applies_2d(sampler)) {
     fast_dispatch<Fast2D>(channels(sampler.texture->format()), sampler.state.precision == Precision::Hardware,
                           sampler.state.wrap_s, sampler.state.wrap_t, *sampler.texture, sampler.state, s, t, n, out,
-                          lod, texels);
+                          lod, d, texels);
   } else {
     dispatch<Run2D>(sampler.texture->format(), sampler.state.precision, sampler.state.srgb, *sampler.texture,
-                    sampler.state, s, t, n, out, lod, texels);
+                    sampler.state, s, t, n, out, lod, d, texels);
   }
   count(sampler.unit, n, texels);
 }
@@ -934,6 +946,10 @@ void sample2D(const Sampler2D& sampler, const float* s, const float* t, int n, f
   sample2D_any(sampler, s, t, n, out, lod, true);
 }
 
+void sample2D(const Sampler2D& sampler, const float* s, const float* t, const LaneDerivatives& d, int n, float* out) {
+  sample2D_any(sampler, s, t, n, out, 0.0f, true, &d);
+}
+
 void sampleCube(const SamplerCube& sampler, const float* x, const float* y, const float* z, int n, float* out,
                 float lod) {
   sampleCube_any(sampler, x, y, z, n, out, lod, true);
@@ -942,6 +958,10 @@ void sampleCube(const SamplerCube& sampler, const float* x, const float* y, cons
 namespace detail {
 void sample2D_reference(const Sampler2D& sampler, const float* s, const float* t, int n, float* out, float lod) {
   sample2D_any(sampler, s, t, n, out, lod, false);
+}
+void sample2D_reference(const Sampler2D& sampler, const float* s, const float* t, const LaneDerivatives& d, int n,
+                        float* out) {
+  sample2D_any(sampler, s, t, n, out, 0.0f, false, &d);
 }
 void sampleCube_reference(const SamplerCube& sampler, const float* x, const float* y, const float* z, int n,
                           float* out, float lod) {
@@ -953,6 +973,12 @@ bool fast_path_applies(const SamplerCube& sampler) { return fast_applies_cube(sa
 
 void sampleCube(const SamplerCube& sampler, const float* x, const float* y, const float* z, int n, float* out) {
   sampleCube(sampler, x, y, z, n, out, 0.0f);
+}
+
+bool reads_quad(const SamplerCube& sampler) {
+  if (sampler.method != NormalizeMethod::CubeMap || sampler.texture == nullptr) return false;
+  const int levels = sampler.texture->face(0).levels();
+  return levels > 0 && fast::needs_lod(sampler.state, std::min(levels, fast::kMaxLevels));
 }
 
 namespace {

@@ -69,11 +69,27 @@ struct SamplerCube {
 
 /// tex2D on n fragments. s, t: n floats each; out: 4*n floats (SoA, see above).
 void sample2D(const Sampler2D& sampler, const float* s, const float* t, int n, float* out, float lod = 0.0f);
+/// Each lane's own 2x2 quad differences of the coordinate, n floats each, in coordinate units:
+/// dsdx = s at the quad's second pixel − s at its first, dsdy = s at its third − s at its first,
+/// the same for t: the coarse differences sample2D takes from a whole quad's lanes.
+struct LaneDerivatives {
+  const float* dsdx;
+  const float* dtdx;
+  const float* dsdy;
+  const float* dtdy;
+};
+/// tex2D on n lanes that are single pixels rather than whole quads (any n): as sample2D on their
+/// quads, each lane's level of detail from its differences in d.
+void sample2D(const Sampler2D& sampler, const float* s, const float* t, const LaneDerivatives& d, int n, float* out);
 /// texCUBE on n fragments. x, y, z: the direction's components, n floats each; out: 4*n floats.
 void sampleCube(const SamplerCube& sampler, const float* x, const float* y, const float* z, int n, float* out);
 /// texCUBElod: as sampleCube, with the explicit lod used when n % 4 != 0 (sampleCube uses 0).
 void sampleCube(const SamplerCube& sampler, const float* x, const float* y, const float* z, int n, float* out,
                 float lod);
+
+/// Whether a cube lookup through this sampler reads the other lanes of its 2x2 quad: a bound cube
+/// texture whose level of detail matters (mip selection, or different min and mag texel filters).
+bool reads_quad(const SamplerCube& sampler);
 
 /// The face (GL order 0…5 = +X, −X, +Y, −Y, +Z, −Z) and face coordinates (s, t) in [0, 1] a
 /// direction selects (GL 4.6 §8.13, Table 8.19). Ties: Z if |rz| >= |rx| and |rz| >= |ry|, else Y

@@ -513,6 +513,15 @@ CGT_INLINE bool quads_magnified(const float* s, const float* t, float w0, float 
 #endif
 }
 
+/// quads_magnified for 16 lanes that are single pixels: each lane's quad differences (coordinate
+/// units, LaneDerivatives) instead of its quad's lanes; the same operations on the same values.
+CGT_INLINE bool lanes_magnified(vf dsdx, vf dtdx, vf dsdy, vf dtdy, float w0, float h0) {
+  const vf dudx = dsdx * w0, dvdx = dtdx * h0, dudy = dsdy * w0, dvdy = dtdy * h0;
+  const vf x = dudx * dudx + dvdx * dvdx, y = dudy * dudy + dvdy * dvdy;
+  const vf edge = 0x1.000002p0f;  // 1 + 2^-23
+  return stdx::none_of((x == x) && (x > edge || y > edge));
+}
+
 /// select_face on 16 lanes: the same comparisons and operations per lane, without branches.
 /// face_index the face, fs and ft the face coordinates.
 CGT_INLINE void vselect_face(vf x, vf y, vf z, vi& face_index, vf& fs, vf& ft) {
@@ -604,8 +613,9 @@ CGT_INLINE void level0_linear(const int32_t* tex, const SlotInfo& info, bool rep
 
 /// tex2D: RGB8 / RGBA8, exact precision, LINEAR magnification, wraps REPEAT (power-of-two sizes)
 /// or CLAMP_TO_EDGE on both axes, and the 4 quads magnified (or no level of detail at all): the
-/// bilinear level-0 lookup.
-CGT_INLINE bool sample2D_inline(const Sampler2D& sp, vf s, vf t, vf (&rgba)[4]) {
+/// bilinear level-0 lookup. With d, the 16 lanes are single pixels, each magnified by its own
+/// quad's differences (sample2D with LaneDerivatives).
+CGT_INLINE bool sample2D_inline(const Sampler2D& sp, vf s, vf t, const LaneDerivatives* d, vf (&rgba)[4]) {
   const Texture2D* tex = sp.texture;
   const SamplerState& st = sp.state;
   if (tex == nullptr || tex->levels() == 0 || st.precision != Precision::Exact || st.srgb ||
@@ -617,7 +627,9 @@ CGT_INLINE bool sample2D_inline(const Sampler2D& sp, vf s, vf t, vf (&rgba)[4]) 
   const bool repeat = st.wrap_s == Wrap::Repeat && st.wrap_t == Wrap::Repeat;
   if (!(repeat && T.pow2) && !(st.wrap_s == Wrap::ClampToEdge && st.wrap_t == Wrap::ClampToEdge)) return false;
   if (needs_lod(st, std::min(tex->levels(), kMaxLevels)) &&
-      !(st.lod_bias == 0.0f && quads_magnified(s, t, T.fw[0], T.fh[0])))
+      !(st.lod_bias == 0.0f &&
+        (d == nullptr ? quads_magnified(s, t, T.fw[0], T.fh[0])
+                      : lanes_magnified(vload(d->dsdx), vload(d->dtdx), vload(d->dsdy), vload(d->dtdy), T.fw[0], T.fh[0]))))
     [[unlikely]] return false;
   SlotInfo level0(T, vi(T.off[0]), 0);
   if (!tex->unorm_planes().empty()) level0.planes = tex->unorm_planes().data(), level0.plane_size = packed.size();

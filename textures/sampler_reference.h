@@ -10,6 +10,8 @@ namespace tex::detail {
 
 void sample2D_reference(const Sampler2D& sampler, const float* s, const float* t, int n, float* out,
                         float lod = 0.0f);
+void sample2D_reference(const Sampler2D& sampler, const float* s, const float* t, const LaneDerivatives& d, int n,
+                        float* out);
 void sampleCube_reference(const SamplerCube& sampler, const float* x, const float* y, const float* z, int n,
                           float* out, float lod = 0.0f);
 /// Whether sample2D / sampleCube would take the fast path for this sampler.

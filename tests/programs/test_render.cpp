@@ -232,6 +232,17 @@ TEST(Explain, ListsTheTextureUnitsAndWhetherTheySelectMipLevels) {
   EXPECT_NE(explain(builtin_scene("decal-gloss")).to_text().find("unit 3 decalMap"), std::string::npos);
 }
 
+TEST(Explain, SaysWhenPartlyLiveBlocksAreShadedAsSinglePixels) {
+  RenderOptions scalar;
+  scalar.lanes = cgp::LaneMode::Scalar;
+  EXPECT_EQ(explain(builtin_scene("torus"), scalar).to_text().find("single pixels"), std::string::npos);
+  EXPECT_EQ(explain(builtin_scene("decal-gloss")).to_text().find("single pixels"), std::string::npos);
+#if defined(__AVX512F__) && defined(__AVX512DQ__) && defined(__AVX512VL__)
+  EXPECT_NE(explain(builtin_scene("torus")).to_text().find("single pixels"), std::string::npos);
+  EXPECT_NE(explain(builtin_scene("wall")).to_text().find("single pixels"), std::string::npos);
+#endif
+}
+
 TEST(Determinism, ThreadsAndLaneModesGiveTheSameBits) {
   Scene s = builtin_scene("torus");
   uint64_t ref = 0;
@@ -244,6 +255,58 @@ TEST(Determinism, ThreadsAndLaneModesGiveTheSameBits) {
       if (ref == 0) ref = h;
       EXPECT_EQ(h, ref) << "threads " << threads << " lanes " << static_cast<int>(lanes);
     }
+  }
+}
+
+// Batches of single pixels (pipeline/raster.h, for C8E2f and C8E4f): the same pixels and the same
+// quad counts as whole quads, with fewer lookups, under every level-of-detail case their tex2D
+// meets: magnified, minified (out of line), a bias, nearest mip levels, hardware precision, and
+// a mipmapped cube map, which turns them off.
+TEST(PixelLanes, SameBitsAndQuadCountsAsWholeQuads) {
+  std::vector<std::pair<std::string, Scene>> cases;
+  for (const char* name : {"wall", "specular-wall", "torus"})
+    for (auto m : {tex::NormalizeMethod::CubeMap, tex::NormalizeMethod::Math})
+      cases.emplace_back(std::string(name) + (m == tex::NormalizeMethod::Math ? " math" : " cube"),
+                         with_method(builtin_scene(name), m));
+  Scene far = builtin_scene("torus");
+  far.camera.eye = {0, 0, 40};  // smaller on screen: more of it minified
+  far.eye_position = far.camera.eye;
+  far.animation.kind = "none";
+  cases.emplace_back("torus far", far);
+  Scene bias = builtin_scene("torus");
+  bias.normal_map.sampler.lod_bias = 1.5f;
+  cases.emplace_back("torus bias 1.5", bias);
+  Scene nearest = builtin_scene("torus");
+  nearest.normal_map.sampler.min_filter = tex::Filter::NearestMipmapNearest;
+  cases.emplace_back("torus nearest_mipmap_nearest", nearest);
+  Scene hw = builtin_scene("torus");
+  hw.normal_map.sampler.precision = tex::Precision::Hardware;
+  cases.emplace_back("torus hardware precision", hw);
+  Scene mip_cube = builtin_scene("torus");
+  mip_cube.normalize_cube.mipmaps = true;
+  mip_cube.normalize_cube.sampler.min_filter = tex::Filter::LinearMipmapLinear;
+  cases.emplace_back("torus mipmapped cube", mip_cube);
+  for (auto& [what, scene] : cases) {
+    scene.width = scene.height = 192;
+    RenderOptions on = inline_opts(), off = inline_opts();
+    on.stats = off.stats = true;
+    off.pixel_lanes = false;
+    const RenderResult a = render(scene, on), b = render(scene, off);
+    EXPECT_EQ(a.framebuffer.hash(), b.framebuffer.hash()) << what;
+    EXPECT_EQ(a.stats.quads, b.stats.quads) << what;
+    EXPECT_EQ(a.stats.fragments_shaded, b.stats.fragments_shaded) << what;
+    EXPECT_EQ(a.stats.helper_lanes, b.stats.helper_lanes) << what;
+    EXPECT_EQ(a.stats.fragments_passed_depth, b.stats.fragments_passed_depth) << what;
+    ASSERT_GT(b.stats.helper_lanes, 0u) << what;
+    const bool possible = explain(scene).to_text().find("single pixels") != std::string::npos;
+    if (what == "torus mipmapped cube" || !possible)
+      EXPECT_EQ(a.stats.texture_calls[0], b.stats.texture_calls[0]) << what;  // whole quads only
+    else
+      EXPECT_LT(a.stats.texture_calls[0], b.stats.texture_calls[0]) << what;  // no helper lanes
+    // The reference lanes agree with both.
+    RenderOptions scalar = inline_opts();
+    scalar.lanes = cgp::LaneMode::Scalar;
+    EXPECT_EQ(render(scene, scalar).framebuffer.hash(), a.framebuffer.hash()) << what;
   }
 }
 

@@ -6,6 +6,7 @@
 // math normalize): otherwise the scenes silently lose their fast path.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
@@ -20,6 +21,7 @@
 #include "textures/normalmap.h"
 #include "textures/normcube.h"
 #include "textures/sampler_fast.h"
+#include "textures/sampler_reference.h"
 #include "textures/texture.h"
 
 namespace {
@@ -65,7 +67,7 @@ void expect_same(const vf (&r)[4], const float* want, const Counts& c0, const Co
 bool check_2d(const tex::Sampler2D& smp, const float* s, const float* t) {
   vf r[4];
   const Counts c0 = counts();
-  const bool taken = tex::fast::sample2D_inline(smp, load(s), load(t), r);
+  const bool taken = tex::fast::sample2D_inline(smp, load(s), load(t), nullptr, r);
   const Counts c1 = counts();
   if (!taken) {
     EXPECT_EQ(c1.calls, c0.calls) << "declined, yet counted";
@@ -79,6 +81,42 @@ bool check_2d(const tex::Sampler2D& smp, const float* s, const float* t) {
     return o.str();
   });
   return true;
+}
+
+/// The same 16 lookups as lanes of single pixels in shuffled order (cg::PixelLanes), each with
+/// its quad's differences: every lane the bits of its quad's lookup, from the call (fast and
+/// reference paths) and from the inline lookup, which applies exactly where it does to the quads.
+void check_2d_pixels(const tex::Sampler2D& smp, const float* s, const float* t, bool quads_inline, std::mt19937& rng) {
+  int perm[kW];
+  for (int i = 0; i < kW; ++i) perm[i] = i;
+  std::shuffle(perm, perm + kW, rng);
+  alignas(64) float ps[kW], pt[kW], d[4][kW];
+  for (int i = 0; i < kW; ++i) {
+    const int k = perm[i], q = k & ~3;
+    ps[i] = s[k], pt[i] = t[k];
+    d[0][i] = s[q + 1] - s[q], d[1][i] = t[q + 1] - t[q], d[2][i] = s[q + 2] - s[q], d[3][i] = t[q + 2] - t[q];
+  }
+  const tex::LaneDerivatives ld{d[0], d[1], d[2], d[3]};
+  alignas(64) float want[4 * kW], got[4 * kW], ref_q[4 * kW], ref_p[4 * kW];
+  tex::sample2D(smp, s, t, kW, want);
+  tex::sample2D(smp, ps, pt, ld, kW, got);
+  tex::detail::sample2D_reference(smp, s, t, kW, ref_q);
+  tex::detail::sample2D_reference(smp, ps, pt, ld, kW, ref_p);
+  for (int c = 0; c < 4; ++c)
+    for (int i = 0; i < kW; ++i) {
+      const size_t a = static_cast<size_t>(c * kW + perm[i]), b = static_cast<size_t>(c * kW + i);
+      ASSERT_EQ(std::memcmp(&got[b], &want[a], 4), 0) << "call, channel " << c << " lane " << i;
+      ASSERT_EQ(std::memcmp(&ref_p[b], &ref_q[a], 4), 0) << "reference, channel " << c << " lane " << i;
+    }
+  vf r[4];
+  const bool taken = tex::fast::sample2D_inline(smp, load(ps), load(pt), &ld, r);
+  ASSERT_EQ(taken, quads_inline);
+  if (!taken) return;
+  for (int c = 0; c < 4; ++c)
+    for (int i = 0; i < kW; ++i) {
+      const float v = r[c][i];
+      ASSERT_EQ(std::memcmp(&v, &want[c * kW + perm[i]], 4), 0) << "inline, channel " << c << " lane " << i;
+    }
 }
 
 bool check_cube(const tex::SamplerCube& smp, const float* x, const float* y, const float* z) {
@@ -155,6 +193,8 @@ TEST(SamplerInline, Matches2DCallWhereItApplies) {
                 alignas(64) float s[kW], t[kW];
                 quads(rng, step, batch == 1, s, t);
                 const bool inline_ok = check_2d(smp, s, t);
+                if (HasFailure()) return;
+                check_2d_pixels(smp, s, t, inline_ok, rng);
                 if (HasFailure()) return;
                 (inline_ok ? taken : declined)++;
                 // The cases it must decline: nothing but exact, packed, bilinear magnification.
