@@ -22,6 +22,9 @@ struct C8_5f_bumpSurfShadowRamp {
 
   using Uniforms = C8E2f_bumpSurf::Uniforms;
   template <class L> using Input = C8E2f_bumpSurf::Input<L>;
+  // Its quad neighbours are C8E2f_bumpSurf's: tex2D's level of detail at normalMapTexCoord (pipeline/raster.h).
+  static constexpr std::string_view kLodInput = C8E2f_bumpSurf::kLodInput;
+  static bool pixel_lanes(const Uniforms& u) { return C8E2f_bumpSurf::pixel_lanes(u); }
 
   template <class L, class Ctx>
   static cg::float4_t<L> main(const Input<L>& in, const Uniforms& u, Ctx& ctx) {

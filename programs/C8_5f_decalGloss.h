@@ -33,6 +33,12 @@ struct C8_5f_decalGloss {
   };
 
   template <class L> using Input = C8E4f_specSurf::Input<L>;
+  /// The only quad neighbours it reads are those of tex2D's level of detail, both lookups at
+  /// normalMapTexCoord itself (pipeline/raster.h, cg::PixelLanes).
+  static constexpr std::string_view kLodInput = "normalMapTexCoord";
+  static bool pixel_lanes(const Uniforms& u) {
+    return !tex::reads_quad(u.normalizeCube) && !tex::reads_quad(u.normalizeCube2);
+  }
 
   template <class L, class Ctx>
   static cg::float4_t<L> main(const Input<L>& in, const Uniforms& u, Ctx& ctx) {

@@ -25,6 +25,9 @@ struct C8_5f_specSurfShadowStep {
 
   using Uniforms = C8E4f_specSurf::Uniforms;
   template <class L> using Input = C8E4f_specSurf::Input<L>;
+  // Its quad neighbours are C8E4f_specSurf's: tex2D's level of detail at normalMapTexCoord (pipeline/raster.h).
+  static constexpr std::string_view kLodInput = C8E4f_specSurf::kLodInput;
+  static bool pixel_lanes(const Uniforms& u) { return C8E4f_specSurf::pixel_lanes(u); }
 
   template <class L, class Ctx>
   static cg::float4_t<L> main(const Input<L>& in, const Uniforms& u, Ctx& ctx) {

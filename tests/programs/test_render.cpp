@@ -236,10 +236,11 @@ TEST(Explain, SaysWhenPartlyLiveBlocksAreShadedAsSinglePixels) {
   RenderOptions scalar;
   scalar.lanes = cgp::LaneMode::Scalar;
   EXPECT_EQ(explain(builtin_scene("torus"), scalar).to_text().find("single pixels"), std::string::npos);
-  EXPECT_EQ(explain(builtin_scene("decal-gloss")).to_text().find("single pixels"), std::string::npos);
 #if defined(__AVX512F__) && defined(__AVX512DQ__) && defined(__AVX512VL__)
-  EXPECT_NE(explain(builtin_scene("torus")).to_text().find("single pixels"), std::string::npos);
-  EXPECT_NE(explain(builtin_scene("wall")).to_text().find("single pixels"), std::string::npos);
+  for (const std::string& name : builtin_scene_names())  // every Chapter 8 fragment program declares it
+    EXPECT_NE(explain(builtin_scene(name)).to_text().find("single pixels"), std::string::npos) << name;
+#else
+  EXPECT_EQ(explain(builtin_scene("torus")).to_text().find("single pixels"), std::string::npos);
 #endif
 }
 
@@ -268,6 +269,13 @@ TEST(PixelLanes, SameBitsAndQuadCountsAsWholeQuads) {
     for (auto m : {tex::NormalizeMethod::CubeMap, tex::NormalizeMethod::Math})
       cases.emplace_back(std::string(name) + (m == tex::NormalizeMethod::Math ? " math" : " cube"),
                          with_method(builtin_scene(name), m));
+  for (const char* name : {"floor", "mesh", "decal-gloss", "torus-shadow-step", "torus-shadow-ramp"})
+    cases.emplace_back(name, builtin_scene(name));
+  for (const char* fp : {"C8_5f_bumpSurfShadowStep", "C8_5f_bumpSurfShadowRamp"}) {
+    Scene m = builtin_scene("mesh");
+    m.fragment_program = fp;
+    cases.emplace_back(std::string("mesh ") + fp, m);
+  }
   Scene far = builtin_scene("torus");
   far.camera.eye = {0, 0, 40};  // smaller on screen: more of it minified
   far.eye_position = far.camera.eye;
