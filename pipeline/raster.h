@@ -16,6 +16,16 @@
 // then shaded first). Quad packing never changes a value: everything a lane computes depends
 // only on its own quad.
 //
+// Batches of single pixels (16 lanes with AVX-512, for fragment programs that declare kLodInput
+// and whose pixel_lanes(uniforms) holds): a block whose 16 pixels are all live is a batch of its
+// own as above, and the live pixels of every other block are appended, in rasterization order,
+// to a batch of single pixels, each with its quad's differences of kLodInput (computed from the
+// whole quad's interpolated values before the pixel is packed). tex2D at that input takes its
+// level of detail from them (cg::PixelLanes), with the operations it would perform on the quad, so
+// the helper lanes need not be shaded and the image is the same. The counters still count the
+// quads. The same ordering rule holds: a block shaded at once first flushes the batch of single
+// pixels if a pixel of that block waits in it.
+//
 // Fast paths (the same arithmetic as the plain loops kept for builds without AVX-512, so images
 // are bit-identical whichever path or lane mode runs): a 4x4 block's barycentrics come from one
 // exact int64 edge evaluation at its corner plus per-triangle int64 lane offsets, converted to
