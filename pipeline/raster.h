@@ -220,7 +220,7 @@ constexpr bool pixel_lanes_possible() {
     using Layout = VaryingLayout<VP, FP>;
     constexpr int j = Layout::input_index(FP::kLodInput);
     static_assert(j >= 0 && Layout::fcomp[j < 0 ? 0 : j] == 2, "cgpipe: kLodInput must name a float2 input");
-    return cg::lanes_v<L> == 16 && !kDump && std::is_same_v<L, cg::SimdLanes<16>>;
+    return std::is_same_v<L, cg::SimdLanes<16>> && !kDump;
   }
 #endif
   return false;

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 
 #include "programs/scene.h"
@@ -316,6 +317,17 @@ TEST(PixelLanes, SameBitsAndQuadCountsAsWholeQuads) {
     scalar.lanes = cgp::LaneMode::Scalar;
     EXPECT_EQ(render(scene, scalar).framebuffer.hash(), a.framebuffer.hash()) << what;
   }
+  // The float colour buffer (-o x.exr) too.
+  Scene t = builtin_scene("torus");
+  t.width = t.height = 160;
+  RenderOptions on = inline_opts(), off = inline_opts();
+  on.float_color = off.float_color = true;
+  off.pixel_lanes = false;
+  const RenderResult a = render(t, on), b = render(t, off);
+  ASSERT_NE(a.framebuffer.rgba32f(), nullptr);
+  ASSERT_NE(b.framebuffer.rgba32f(), nullptr);
+  EXPECT_EQ(std::memcmp(a.framebuffer.rgba32f(), b.framebuffer.rgba32f(), sizeof(float) * 4 * 160 * 160), 0);
+  EXPECT_EQ(a.framebuffer.hash(), b.framebuffer.hash());
 }
 
 // One renderer drawn inline, on its own pool and on a caller's pool (what `cgpipe profile` does
