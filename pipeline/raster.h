@@ -893,8 +893,10 @@ class TileRaster {
     for (int k = 0; k < 4; ++k) _mm512_storeu_ps(p.soa + (K + k) * C + p.n, _mm512_maskz_compress_ps(m, d[k]));
     const __m512i dx = _mm512_setr_epi32(0, 1, 0, 1, 2, 3, 2, 3, 0, 1, 0, 1, 2, 3, 2, 3);
     const __m512i dy = _mm512_setr_epi32(0, 0, 1, 1, 0, 0, 1, 1, 2, 2, 3, 3, 2, 2, 3, 3);
-    _mm512_storeu_si512(p.px + p.n, _mm512_maskz_compress_epi32(m, _mm512_maskz_add_epi32(kAll, dx, _mm512_set1_epi32(x))));
-    _mm512_storeu_si512(p.py + p.n, _mm512_maskz_compress_epi32(m, _mm512_maskz_add_epi32(kAll, dy, _mm512_set1_epi32(y))));
+    const __m512i px = _mm512_maskz_add_epi32(kAll, dx, _mm512_set1_epi32(x));
+    const __m512i py = _mm512_maskz_add_epi32(kAll, dy, _mm512_set1_epi32(y));
+    _mm512_storeu_si512(p.px + p.n, _mm512_maskz_compress_epi32(m, px));
+    _mm512_storeu_si512(p.py + p.n, _mm512_maskz_compress_epi32(m, py));
     p.n += std::popcount(live);
     if (p.n >= N) flush_pixels(p);
   }

@@ -41,7 +41,9 @@ struct C8E4f_specSurf {
   /// normalMapTexCoord itself; when the cube lookups read none either, the pipeline may shade
   /// single pixels instead of whole quads (pipeline/raster.h, cg::PixelLanes).
   static constexpr std::string_view kLodInput = "normalMapTexCoord";
-  static bool pixel_lanes(const Uniforms& u) { return !tex::reads_quad(u.normalizeCube) && !tex::reads_quad(u.normalizeCube2); }
+  static bool pixel_lanes(const Uniforms& u) {
+    return !tex::reads_quad(u.normalizeCube) && !tex::reads_quad(u.normalizeCube2);
+  }
 
   template <class L>
   struct Input {

@@ -260,10 +260,10 @@ TEST(Determinism, ThreadsAndLaneModesGiveTheSameBits) {
   }
 }
 
-// Batches of single pixels (pipeline/raster.h, for C8E2f and C8E4f): the same pixels and the same
-// quad counts as whole quads, with fewer lookups, under every level-of-detail case their tex2D
-// meets: magnified, minified (out of line), a bias, nearest mip levels, hardware precision, and
-// a mipmapped cube map, which turns them off.
+// Batches of single pixels (pipeline/raster.h; every fragment program here declares kLodInput):
+// the same pixels and the same quad counts as whole quads, with fewer lookups, for every program
+// and under every level-of-detail case their tex2D meets: magnified, minified (out of line), a
+// bias, nearest mip levels, hardware precision, and a mipmapped cube map, which turns them off.
 TEST(PixelLanes, SameBitsAndQuadCountsAsWholeQuads) {
   std::vector<std::pair<std::string, Scene>> cases;
   for (const char* name : {"wall", "specular-wall", "torus"})
