@@ -569,6 +569,32 @@ void fill_constant(float* out, int n, float r, float g, float b, float a) {
   std::fill(out + 3 * n, out + 4 * n, a);
 }
 
+/// lane_lambdas with LaneDerivatives for m <= 16 lanes at once: per lane the same operations as
+/// quad_lambda (the same products and sums in the same order, a correctly rounded square root,
+/// std::max's choice), and std::log2 itself, lane by lane, only where quad_lambda calls it.
+void lane_lambdas16(const LaneDerivatives& d, int base, int m, float w0, float h0, float bias, float* lam) {
+  alignas(64) float r[kW];
+  {
+    alignas(64) float a[4][kW] = {};
+    const float* rows[4] = {d.dsdx + base, d.dtdx + base, d.dsdy + base, d.dtdy + base};
+    for (int k = 0; k < 4; ++k) std::memcpy(a[k], rows[k], sizeof(float) * static_cast<size_t>(m));
+    const vf dudx = vf(a[0], stdx::vector_aligned) * w0, dvdx = vf(a[1], stdx::vector_aligned) * h0;
+    const vf dudy = vf(a[2], stdx::vector_aligned) * w0, dvdy = vf(a[3], stdx::vector_aligned) * h0;
+    const vf rx = vsqrt(dudx * dudx + dvdx * dvdx), ry = vsqrt(dudy * dudy + dvdy * dvdy);
+    vf rho = rx;  // std::max(rx, ry): rx < ry ? ry : rx
+    where(rx < ry, rho) = ry;
+    rho.copy_to(r, stdx::vector_aligned);
+  }
+  // quad_lambda: without a bias, rho <= 1 (or NaN) gives 0; every other lane log2(rho) + bias.
+  unsigned need = 0;
+  for (int i = 0; i < m; ++i) need |= static_cast<unsigned>(bias != 0.0f || r[i] > 1.0f) << i;
+  std::fill(lam, lam + m, 0.0f);
+  for (; need != 0; need &= need - 1) {
+    const int i = std::countr_zero(need);
+    lam[i] = std::log2(r[i]) + bias;
+  }
+}
+
 /// What each of 16 lanes samples (from choose_levels), and the texel count.
 struct FastLanes {
   alignas(64) float s[kW], t[kW], frac[kW], lin[kW], two[kW];
@@ -601,36 +627,72 @@ struct FastLanes {
       uniform_level1 = uniform_level2 = true;
       texels += static_cast<uint64_t>(m) * (c.linear ? 4u : 1u) * (c.two ? 2u : 1u);
     } else {
-      any_lin = any_near = any_two = false;
-      uniform_level1 = uniform_level2 = true;
-      LevelChoice c, first;
-      for (int i = 0; i < m; ++i) {
-        if (i == 0 || !(lam[i] == lam[i - 1])) {
-          c = choose_levels(st, lam[i], q);
-          if (i == 0) first = c;
-          any_lin |= c.linear;
-          any_near |= !c.linear;
-          any_two |= c.two;
-          uniform_level1 = uniform_level1 && c.d1 == first.d1;
-          uniform_level2 = uniform_level2 && (c.two ? c.d2 : c.d1) == (first.two ? first.d2 : first.d1);
-        }
-        slot1[i] = slot_base[i] + c.d1;
-        slot2[i] = slot_base[i] + (c.two ? c.d2 : c.d1);
-        frac[i] = c.frac;
-        lin[i] = c.linear ? 1.0f : 0.0f;
-        two[i] = c.two ? 1.0f : 0.0f;
-        texels += (c.linear ? 4u : 1u) * (c.two ? 2u : 1u);
-      }
-      for (int i = m; i < kW; ++i) {
-        frac[i] = frac[0], lin[i] = lin[0], two[i] = two[0];
-        slot1[i] = slot1[0], slot2[i] = slot2[0];
-      }
+      choose_lanes(st, lam, slot_base, q, m, texels);
     }
     uniform_slot1 = uniform_slot2 = true;
     for (int i = 1; i < kW; ++i) {
       uniform_slot1 = uniform_slot1 && slot1[i] == slot1[0];
       uniform_slot2 = uniform_slot2 && slot2[i] == slot2[0];
     }
+  }
+
+  /// The integer part of 0 <= v < 2^31 (stdx::floor and ceil trip GCC 12's -Wmaybe-uninitialized).
+  static vf trunc_small(vf v) { return stdx::static_simd_cast<vf>(stdx::static_simd_cast<vi>(v)); }
+
+  /// choose_levels for lanes 0 … m − 1 at once (lanes m … 15 as lane 0): per lane the same
+  /// comparisons and operations as choose_levels, the levels as exact small floats.
+  void choose_lanes(const SamplerState& st, const float* lam, const int32_t* slot_base, int q, int m,
+                    uint64_t& texels) {
+    alignas(64) float lv[kW], idx[kW];
+    alignas(64) int32_t sb[kW];
+    for (int i = 0; i < kW; ++i) lv[i] = lam[i < m ? i : 0], sb[i] = slot_base[i < m ? i : 0], idx[i] = static_cast<float>(i);
+    const vf l(lv, stdx::vector_aligned);
+    const auto mag = !(l > 0.0f);  // magnification: lambda <= 0 or NaN
+    const Filter f = st.min_filter;
+    vf vlin = filter_is_linear(f) ? 1.0f : 0.0f, vtwo = 0.0f, d1 = 0.0f, d2 = 0.0f, fr = 0.0f;
+    where(mag, vlin) = filter_is_linear(st.mag_filter) ? 1.0f : 0.0f;
+    if (!(f == Filter::Nearest || f == Filter::Linear || q == 0)) {
+      const float fq = static_cast<float>(q);
+      vf lc = l;  // std::min(lambda, 64.0f) where minified (1 elsewhere: not used there)
+      where(vf(64.0f) < lc, lc) = 64.0f;
+      where(mag, lc) = 1.0f;
+      if (f == Filter::NearestMipmapNearest || f == Filter::LinearMipmapNearest) {
+        const vf y = lc + 0.5f;
+        vf d = trunc_small(y) - 1.0f;  // int(ceil(lambda + 0.5)) − 1, exact
+        where(d + 1.0f < y, d) += 1.0f;
+        where(lc <= 0.5f, d) = 0.0f;
+        where(d > fq, d) = fq;
+        d1 = d2 = d;
+      } else {
+        const vf fl = trunc_small(lc);  // floor: lc > 0
+        const auto top = lc >= fq;
+        d1 = fl, d2 = fl + 1.0f, fr = lc - fl, vtwo = 1.0f;
+        where(top, d1) = fq;
+        where(top, d2) = fq;
+        where(top, fr) = 0.0f;
+        where(top, vtwo) = 0.0f;
+      }
+      where(mag, d1) = 0.0f;
+      where(mag, d2) = 0.0f;
+      where(mag, fr) = 0.0f;
+      where(mag, vtwo) = 0.0f;
+    }
+    const vi b(sb, stdx::vector_aligned);
+    (b + stdx::static_simd_cast<vi>(d1)).copy_to(slot1, stdx::vector_aligned);
+    (b + stdx::static_simd_cast<vi>(d2)).copy_to(slot2, stdx::vector_aligned);  // d2 is d1 for one level
+    fr.copy_to(frac, stdx::vector_aligned);
+    vlin.copy_to(lin, stdx::vector_aligned);
+    vtwo.copy_to(two, stdx::vector_aligned);
+    // Lanes 0 … m − 1 decide the flags and the count.
+    const auto valid = vf(idx, stdx::vector_aligned) < static_cast<float>(m);
+    any_lin = stdx::any_of(vlin != 0.0f && valid);
+    any_near = stdx::any_of(vlin == 0.0f && valid);
+    any_two = stdx::any_of(vtwo != 0.0f && valid);
+    uniform_level1 = stdx::all_of(d1 == d1[0] || !valid);
+    uniform_level2 = stdx::all_of(d2 == d2[0] || !valid);
+    vf per = (1.0f + 3.0f * vlin) * (1.0f + vtwo);  // texels: 4 or 1 per level, 1 or 2 levels
+    where(!valid, per) = 0.0f;
+    texels += static_cast<uint64_t>(stdx::reduce(per));
   }
 };
 
@@ -770,7 +832,7 @@ void sample2D_fast(const Texture2D& tex, const SamplerState& st, const float* s,
       continue;
     }
     if (lod_needed) {
-      if (d != nullptr) lane_lambdas(*d, base, m, T.fw[0], T.fh[0], st.lod_bias, lam);
+      if (d != nullptr) lane_lambdas16(*d, base, m, T.fw[0], T.fh[0], st.lod_bias, lam);
       else if (n % 4 == 0) lane_lambdas(s + base, t + base, m, T.fw[0], T.fh[0], lod, st.lod_bias, lam);
       else std::fill(lam, lam + m, lod + st.lod_bias);
     }

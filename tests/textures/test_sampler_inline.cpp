@@ -140,20 +140,27 @@ bool check_cube(const tex::SamplerCube& smp, const float* x, const float* y, con
 
 /// 4 quads at random places; `step` (in texture coordinates) apart inside each quad, so rho =
 /// step * size: magnified below 1 / size. One lane in 8 of the wild batches is a special value.
-void quads(std::mt19937& rng, float step, bool wild, float (&s)[kW], float (&t)[kW]) {
+/// Four quads at random places, quad q's pixels step[q] apart (texture coordinate units), with
+/// special values in some lanes when wild.
+void quads(std::mt19937& rng, const float (&step)[4], bool wild, float (&s)[kW], float (&t)[kW]) {
   std::uniform_real_distribution<float> u(-3.0f, 3.0f);
   const float special[] = {0.0f, -0.0f, 1.0f, 1e7f, -1e30f, std::numeric_limits<float>::quiet_NaN(),
                            std::numeric_limits<float>::infinity(), 0.5f / 64, 63.5f / 64, 4e18f};
   for (int q = 0; q < kW; q += 4) {
     const float s0 = u(rng), t0 = u(rng);
     s[q] = s0, t[q] = t0;
-    s[q + 1] = s0 + step, t[q + 1] = t0;
-    s[q + 2] = s0, t[q + 2] = t0 + step;
-    s[q + 3] = s0 + step, t[q + 3] = t0 + step;
+    const float d = step[q / 4];
+    s[q + 1] = s0 + d, t[q + 1] = t0;
+    s[q + 2] = s0, t[q + 2] = t0 + d;
+    s[q + 3] = s0 + d, t[q + 3] = t0 + d;
   }
   if (wild)
     for (int i = 0; i < kW; ++i)
       if (rng() % 8 == 0) (rng() % 2 ? s[i] : t[i]) = special[rng() % (sizeof(special) / sizeof(float))];
+}
+void quads(std::mt19937& rng, float step, bool wild, float (&s)[kW], float (&t)[kW]) {
+  const float steps[4] = {step, step, step, step};
+  quads(rng, steps, wild, s, t);
 }
 
 tex::Texture2D random_texture(std::mt19937& rng, tex::Format f, int w, int h, bool mips) {
@@ -182,7 +189,7 @@ TEST(SamplerInline, Matches2DCallWhereItApplies) {
         for (Wrap ws : {Wrap::Repeat, Wrap::ClampToEdge, Wrap::MirroredRepeat})
           for (Wrap wt : {Wrap::Repeat, Wrap::ClampToEdge})
             for (Precision p : {Precision::Exact, Precision::Hardware})
-              for (int batch = 0; batch < 6; ++batch) {
+              for (int batch = 0; batch < 7; ++batch) {
                 tex::Sampler2D smp{.texture = &texs[k], .unit = kUnit};
                 smp.state = {.min_filter = minf, .mag_filter = magf, .wrap_s = ws, .wrap_t = wt, .precision = p};
                 smp.state.srgb = batch == 5 && k == 0;
@@ -191,7 +198,16 @@ TEST(SamplerInline, Matches2DCallWhereItApplies) {
                 const float size = static_cast<float>(texs[k].width(0));
                 const float step = batch == 2 ? 1.0f / size : batch == 3 ? 3.0f / size : 0.4f / size;
                 alignas(64) float s[kW], t[kW];
-                quads(rng, step, batch == 1, s, t);
+                if (batch == 6) {
+                  // Every quad its own level of detail: magnified, rho 1, between levels, beyond
+                  // the last level (the lanes' choices differ within the batch).
+                  const float pick[] = {0.4f, 1.0f, 1.5f, 3.0f, 5.0f, 11.0f, 600.0f, 1e9f};
+                  float steps[4];
+                  for (float& d : steps) d = pick[rng() % 8] / size;
+                  quads(rng, steps, rng() % 2 == 0, s, t);
+                } else {
+                  quads(rng, step, batch == 1, s, t);
+                }
                 const bool inline_ok = check_2d(smp, s, t);
                 if (HasFailure()) return;
                 check_2d_pixels(smp, s, t, inline_ok, rng);
