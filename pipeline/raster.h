@@ -865,20 +865,22 @@ class TileRaster {
   /// rows of 16 lanes) to the batch of single pixels, each with its quad's differences of
   /// kLodInput, and counts their quads as flush does; shades the first N when N are waiting.
   void append_pixels(int x, int y, unsigned cov, unsigned live, const float* blk) {
-    for (int q = 0; q < 4; ++q) {
-      const unsigned lq = (live >> (4 * q)) & 0xFu;
-      if (!lq) continue;
-      const int nc = std::popcount((cov >> (4 * q)) & 0xFu);
-      ++st_.quads;
-      st_.fragments_shaded += static_cast<uint64_t>(nc);
-      st_.helper_lanes += static_cast<uint64_t>(4 - nc);
-      st_.fragments_passed_depth += static_cast<uint64_t>(std::popcount(lq));
-    }
+    // The quads with a live pixel (bit 4q of any), counted as flush counts them: their covered
+    // pixels shaded, the rest helpers. One update per counter (not per quad: the counters share
+    // cache lines and a store per quad stalls the loads after it).
+    unsigned any = live | live >> 1;
+    any = (any | any >> 2) & 0x1111u;
+    const int nq = std::popcount(any), nc = std::popcount(cov & any * 0xFu);
+    st_.quads += static_cast<uint64_t>(nq);
+    st_.fragments_shaded += static_cast<uint64_t>(nc);
+    st_.helper_lanes += static_cast<uint64_t>(4 * nq - nc);
+    st_.fragments_passed_depth += static_cast<uint64_t>(std::popcount(live));
     PixelBatch& p = pix_;
     constexpr int C = PixelBatch::kCap;
+    const int n = p.n;  // (the intrinsics' stores may alias p.n: read once)
     const auto m = static_cast<__mmask16>(live);
     for (int f = 0; f < K; ++f)
-      _mm512_storeu_ps(p.soa + f * C + p.n, _mm512_maskz_compress_ps(m, _mm512_load_ps(blk + f * 16)));
+      _mm512_storeu_ps(p.soa + f * C + n, _mm512_maskz_compress_ps(m, _mm512_load_ps(blk + f * 16)));
     // Each lane's quad's first, second and third pixel (lanes 4q, 4q + 1, 4q + 2).
     const __m512i i0 = _mm512_setr_epi32(0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12);
     const __m512i i1 = _mm512_maskz_add_epi32(kAll, i0, _mm512_set1_epi32(1));
@@ -890,14 +892,14 @@ class TileRaster {
                          _mm512_sub_ps(_mm512_maskz_permutexvar_ps(kAll, i1, t), t0),
                          _mm512_sub_ps(_mm512_maskz_permutexvar_ps(kAll, i2, s), s0),
                          _mm512_sub_ps(_mm512_maskz_permutexvar_ps(kAll, i2, t), t0)};
-    for (int k = 0; k < 4; ++k) _mm512_storeu_ps(p.soa + (K + k) * C + p.n, _mm512_maskz_compress_ps(m, d[k]));
+    for (int k = 0; k < 4; ++k) _mm512_storeu_ps(p.soa + (K + k) * C + n, _mm512_maskz_compress_ps(m, d[k]));
     const __m512i dx = _mm512_setr_epi32(0, 1, 0, 1, 2, 3, 2, 3, 0, 1, 0, 1, 2, 3, 2, 3);
     const __m512i dy = _mm512_setr_epi32(0, 0, 1, 1, 0, 0, 1, 1, 2, 2, 3, 3, 2, 2, 3, 3);
     const __m512i px = _mm512_maskz_add_epi32(kAll, dx, _mm512_set1_epi32(x));
     const __m512i py = _mm512_maskz_add_epi32(kAll, dy, _mm512_set1_epi32(y));
-    _mm512_storeu_si512(p.px + p.n, _mm512_maskz_compress_epi32(m, px));
-    _mm512_storeu_si512(p.py + p.n, _mm512_maskz_compress_epi32(m, py));
-    p.n += std::popcount(live);
+    _mm512_storeu_si512(p.px + n, _mm512_maskz_compress_epi32(m, px));
+    _mm512_storeu_si512(p.py + n, _mm512_maskz_compress_epi32(m, py));
+    p.n = n + std::popcount(live);
     if (p.n >= N) flush_pixels(p);
   }
 
