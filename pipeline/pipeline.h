@@ -342,6 +342,9 @@ struct DrawOptions {
   /// partly live 4x4 blocks as lanes of single pixels, without helper lanes (the image is the same;
   /// off only to compare).
   bool pixel_lanes = true;
+  /// Coverage and barycentric weights in 32-bit integers where every value fits (small
+  /// triangles; pipeline/raster.h), else in 64 (the image is the same; off only to compare).
+  bool narrow_edges = true;
 };
 
 /// What an instantiated pipeline does (`cgpipe run … --explain`).

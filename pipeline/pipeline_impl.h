@@ -375,7 +375,7 @@ void Pipeline<VP, FP>::draw(Framebuffer& fb, const RasterState& state, std::span
   detail::RasterShared<K> sh{&su, target.rgba8, target.rgba32f, depth ? target.depth : nullptr,
                              fb.width(), fb.height(), state.depth_func, state.depth_write,
                              options.dumps ? &dump : nullptr, target.clear, target.depth, target.clean,
-                             options.depth_bounds, options.pixel_lanes};
+                             options.depth_bounds, options.pixel_lanes, options.narrow_edges};
   size_t first_new = 0;
   if (options.dumps) {
     dump.d = options.dumps;

@@ -200,6 +200,7 @@ struct RasterShared {
   uint8_t* clean = nullptr;
   bool depth_bounds = true;  ///< DrawOptions::depth_bounds
   bool pixel_lanes = true;   ///< DrawOptions::pixel_lanes
+  bool narrow_edges = true;  ///< DrawOptions::narrow_edges
 };
 
 /// Fragment programs that declare kLodInput: the only quad neighbours they read are those of
@@ -522,7 +523,14 @@ class TileRaster {
 #if CGP_RASTER_AVX512
     __mmask16 r = 0, a = 0xFFFF;
     for (int e = 0; e < 3; ++e) {
-      const __m512i base = _mm512_set1_epi64(edge_at(e, bx, by));
+      const int64_t be = edge_at(e, bx, by);
+      if (narrow(be)) {
+        const __m512i v = _mm512_set1_epi32(static_cast<int32_t>(be)), zero = _mm512_setzero_si512();
+        r |= _mm512_cmplt_epi32_mask(_mm512_add_epi32(v, _mm512_load_si512(off16r32_[e])), zero);
+        a &= _mm512_cmpge_epi32_mask(_mm512_add_epi32(v, _mm512_load_si512(off16a32_[e])), zero);
+        continue;
+      }
+      const __m512i base = _mm512_set1_epi64(be);
       const __m512i lo = _mm512_add_epi64(base, _mm512_load_si512(off16_[e]));
       const __m512i hi = _mm512_add_epi64(base, _mm512_load_si512(off16_[e] + 8));
       const __m512i zr = _mm512_set1_epi64(rej_[e]), za = _mm512_set1_epi64(acc_[e]);
@@ -550,7 +558,13 @@ class TileRaster {
     __mmask16 m = 0xFFFF;
     const __m512i zero = _mm512_setzero_si512();
     for (int e = 0; e < 3; ++e) {
-      const __m512i base = _mm512_set1_epi64(edge_at(e, x, y));
+      const int64_t be = edge_at(e, x, y);
+      if (narrow(be)) {
+        const __m512i v = _mm512_add_epi32(_mm512_set1_epi32(static_cast<int32_t>(be)), _mm512_load_si512(off32_[e]));
+        m &= _mm512_cmpge_epi32_mask(v, zero);
+        continue;
+      }
+      const __m512i base = _mm512_set1_epi64(be);
       m &= static_cast<__mmask16>(
           _mm512_cmpge_epi64_mask(_mm512_add_epi64(base, _mm512_load_si512(off_[e])), zero) |
           _mm512_cmpge_epi64_mask(_mm512_add_epi64(base, _mm512_load_si512(off_[e] + 8)), zero) << 8);
@@ -585,7 +599,26 @@ class TileRaster {
       rej_[e] = std::max<int64_t>(t.A[e], 0) * 3 + std::max<int64_t>(t.B[e], 0) * 3;
       acc_[e] = std::min<int64_t>(t.A[e], 0) * 3 + std::min<int64_t>(t.B[e], 0) * 3;
     }
+#if CGP_RASTER_AVX512
+    // Every offset above within ±15 (|A| + |B|): below 2^29 in magnitude, the offsets fit in 32
+    // bits, and an edge value within ±2^30 (narrow) plus any of them fits too.
+    narrow_ok_ = sh_.narrow_edges;
+    for (int e = 0; e < 3; ++e) narrow_ok_ = narrow_ok_ && std::abs(t.A[e]) + std::abs(t.B[e]) < (int64_t{1} << 25);
+    if (narrow_ok_)
+      for (int e = 0; e < 3; ++e)
+        for (int k = 0; k < 16; ++k) {
+          off32_[e][k] = static_cast<int32_t>(off_[e][k]);
+          offq32_[e][k] = static_cast<int32_t>(offq_[e][k]);
+          off16r32_[e][k] = static_cast<int32_t>(off16_[e][k] + rej_[e]);
+          off16a32_[e][k] = static_cast<int32_t>(off16_[e][k] + acc_[e]);
+        }
+#endif
   }
+
+#if CGP_RASTER_AVX512
+  /// Whether the 16 lanes from edge value v (plus this triangle's offsets) fit in 32 bits.
+  bool narrow(int64_t v) const { return narrow_ok_ && v >= -(int64_t{1} << 30) && v <= (int64_t{1} << 30); }
+#endif
 
   /// b[e] for e in [E0, E1) of the 16 lanes of the 4x4 block at (x, y).
   template <int E0, int E1 = 3>
@@ -597,6 +630,11 @@ class TileRaster {
       const int64_t* o = offq_[e];
       float* d = b[e];
 #if CGP_RASTER_AVX512
+      if (narrow(base)) {  // the same integers in 32 bits: the same conversion to float
+        const __m512i v = _mm512_add_epi32(_mm512_set1_epi32(static_cast<int32_t>(base)), _mm512_load_si512(offq32_[e]));
+        _mm512_store_ps(d, _mm512_mul_ps(_mm512_maskz_cvtepi32_ps(kAll, v), _mm512_set1_ps(s)));
+        continue;
+      }
       const __m512i vb = _mm512_set1_epi64(base);
       const __m256 lo = _mm512_cvtepi64_ps(_mm512_add_epi64(vb, _mm512_load_si512(o)));
       const __m256 hi = _mm512_cvtepi64_ps(_mm512_add_epi64(vb, _mm512_load_si512(o + 8)));
@@ -1019,6 +1057,12 @@ class TileRaster {
   alignas(64) int64_t offq_[3][16];   // quad-lane-order pixel offsets (barycentrics)
   alignas(64) int64_t off16_[3][16];  // 4x4-block corner offsets inside a 16x16 block
   int64_t rej_[3], acc_[3];           // rejected() / accepted() corner terms of a 4x4 block
+#if CGP_RASTER_AVX512
+  // The same offsets in 32 bits, for edge values that allow it (narrow): off_, offq_, and off16_
+  // plus rej_ / acc_.
+  alignas(64) int32_t off32_[3][16], offq32_[3][16], off16r32_[3][16], off16a32_[3][16];
+  bool narrow_ok_ = false;
+#endif
   bool bounds_ = false;               // depth bounds per 16x16 block in use (Less / LEqual)
   float zmax16_[16];                  // upper bounds of the depths stored in the tile's 16x16 blocks
   unsigned zstale_ = 0;               // blocks written since their bound was read, bit block16_index

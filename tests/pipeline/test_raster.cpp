@@ -568,3 +568,51 @@ TEST(DepthBounds, AnEqualDepthIsNeverSkippedAndBlocksReachingPastTheStoredOnesAr
     EXPECT_EQ(px(fb, 95, 63)[2], 255);
   }
 }
+
+TEST(NarrowEdges, SameImageAndCountsAsSixtyFourBitEdges) {
+  // Triangles from a fraction of a pixel to far past the framebuffer (whose edge values reach
+  // 2^40 and more, so that the 32-bit arithmetic applies to some 4x4 blocks of a triangle and not
+  // to others), a third of them with edges through pixel centres (the ties), drawn with the 32-bit edges where they fit and with 64-bit edges everywhere:
+  // bit-identical colour and depth, the same counters, with the depth test and without.
+  std::mt19937 rng(77);
+  std::uniform_real_distribution<double> px(-50.0, 370.0), unit(0.0, 1.0), logr(-1.0, 11.0);
+  std::uniform_real_distribution<float> depth(-0.9f, 0.9f), w(0.5f, 2.0f);
+  for (bool depth_test : {true, false})
+    for (cgp::LaneMode lanes : {cgp::LaneMode::Simd, cgp::LaneMode::Scalar}) {
+      cgp::Framebuffer on(320, 240, {.depth = true}), off(320, 240, {.depth = true});
+      on.clear({0, 0, 0, 0}, 1.0f);
+      off.clear({0, 0, 0, 0}, 1.0f);
+      std::vector<Vertex> v;
+      for (int k = 0; k < 400; ++k) {
+        const double cx = px(rng), cy = px(rng) * 0.75, r = std::exp2(logr(rng));
+        const F4 col{static_cast<float>(unit(rng)), static_cast<float>(unit(rng)), static_cast<float>(k) / 512.0f, 1.0f};
+        const bool snap = k % 3 == 0;  // vertices on a half-pixel grid: edges through pixel centres
+        for (int i = 0; i < 3; ++i) {
+          const double a = unit(rng) * 6.2831853;
+          double x = cx + r * std::cos(a), y = cy + r * std::sin(a);
+          if (snap) x = std::round(2.0 * x) / 2.0, y = std::round(2.0 * y) / 2.0;
+          v.push_back(win(on, x, y, depth(rng), w(rng), col));
+        }
+      }
+      RasterState st;
+      st.depth_test = depth_test;
+      cgp::FrameStats s_on, s_off;
+      for (bool narrow : {true, false}) {
+        cgp::DrawOptions o;
+        o.lanes = lanes;
+        o.stats = narrow ? &s_on : &s_off;
+        o.narrow_edges = narrow;
+        cgp::Pipeline<testprog::PassVP, testprog::InterpFP>::draw(narrow ? on : off, st, v, {}, {}, {}, o);
+      }
+      SCOPED_TRACE(::testing::Message() << "depth " << depth_test << (lanes == cgp::LaneMode::Simd ? " simd" : " scalar"));
+      const size_t n = 320 * 240;
+      EXPECT_EQ(std::memcmp(on.rgba8(), off.rgba8(), 4 * n), 0);
+      EXPECT_EQ(std::memcmp(on.depth(), off.depth(), n * sizeof(float)), 0);
+      EXPECT_EQ(s_on.fragments_shaded, s_off.fragments_shaded);
+      EXPECT_EQ(s_on.fragments_passed_depth, s_off.fragments_passed_depth);
+      EXPECT_EQ(s_on.blocks4_empty, s_off.blocks4_empty);
+      EXPECT_EQ(s_on.blocks4_partial, s_off.blocks4_partial);
+      EXPECT_EQ(s_on.blocks4_full, s_off.blocks4_full);
+      EXPECT_GT(s_on.fragments_passed_depth, 0u);
+    }
+}
