@@ -685,13 +685,14 @@ class TileRaster {
     const __m512i perm = _mm512_setr_epi32(0, 1, 4, 5, 2, 3, 6, 7, 8, 9, 12, 13, 10, 11, 14, 15);
     _mm512_store_ps(zr, _mm512_maskz_permutexvar_ps(kAll, perm, _mm512_load_ps(zq)));
     float* row = sh_.depth + static_cast<size_t>(y) * sh_.W + x;
+    const size_t W = static_cast<size_t>(sh_.W);
+    const bool write = sh_.depth_write;
     unsigned pass = 0;
-    for (int j = 0; j < 4; ++j, row += sh_.W) {
+    for (int j = 0; j < 4; ++j, row += W) {  // no branch on the row's mask: an empty one touches nothing
       const auto m = static_cast<__mmask8>((mask >> (4 * j)) & 0xFu);
-      if (!m) continue;
       const __m128 zv = _mm_load_ps(zr + 4 * j);
       const __mmask8 p = _mm_mask_cmp_ps_mask(m, zv, _mm_maskz_loadu_ps(m, row), kPred);
-      if (sh_.depth_write) _mm_mask_storeu_ps(row, p, zv);
+      if (write) _mm_mask_storeu_ps(row, p, zv);
       pass |= static_cast<unsigned>(p) << (4 * j);
     }
     return to_quad_order(pass);
