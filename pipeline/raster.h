@@ -592,6 +592,47 @@ class TileRaster {
 
   void prepare_triangle() {
     const Tri& t = *t_;
+#if CGP_RASTER_AVX512
+    // The same integers as the loops below, 8 or 16 lanes at a time (this runs for every triangle
+    // of every tile).
+    alignas(64) static constexpr int64_t kCol[16] = {0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3};
+    alignas(64) static constexpr int64_t kRow[16] = {0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3};
+    alignas(64) static constexpr int64_t kLaneX[16] = {lane_dx(0), lane_dx(1), lane_dx(2), lane_dx(3), lane_dx(4), lane_dx(5),
+                                                       lane_dx(6), lane_dx(7), lane_dx(8), lane_dx(9), lane_dx(10),
+                                                       lane_dx(11), lane_dx(12), lane_dx(13), lane_dx(14), lane_dx(15)};
+    alignas(64) static constexpr int64_t kLaneY[16] = {lane_dy(0), lane_dy(1), lane_dy(2), lane_dy(3), lane_dy(4), lane_dy(5),
+                                                       lane_dy(6), lane_dy(7), lane_dy(8), lane_dy(9), lane_dy(10),
+                                                       lane_dy(11), lane_dy(12), lane_dy(13), lane_dy(14), lane_dy(15)};
+    // Every offset within ±15 (|A| + |B|): below 2^29 in magnitude, they fit in 32 bits, and an
+    // edge value within ±2^30 (narrow) plus any of them fits too.
+    narrow_ok_ = sh_.narrow_edges;
+    for (int e = 0; e < 3; ++e) narrow_ok_ = narrow_ok_ && std::abs(t.A[e]) + std::abs(t.B[e]) < (int64_t{1} << 25);
+    for (int e = 0; e < 3; ++e) {
+      const __m512i A = _mm512_set1_epi64(t.A[e]), B = _mm512_set1_epi64(t.B[e]);
+      for (int h = 0; h < 16; h += 8) {
+        const __m512i o = _mm512_add_epi64(_mm512_mullo_epi64(A, _mm512_load_si512(kCol + h)),
+                                           _mm512_mullo_epi64(B, _mm512_load_si512(kRow + h)));
+        _mm512_store_si512(off_[e] + h, o);
+        _mm512_store_si512(off16_[e] + h, _mm512_maskz_slli_epi64(0xFF, o, 2));  // 4 (A (k&3) + B (k>>2))
+        _mm512_store_si512(offq_[e] + h, _mm512_add_epi64(_mm512_mullo_epi64(A, _mm512_load_si512(kLaneX + h)),
+                                                          _mm512_mullo_epi64(B, _mm512_load_si512(kLaneY + h))));
+      }
+      rej_[e] = std::max<int64_t>(t.A[e], 0) * 3 + std::max<int64_t>(t.B[e], 0) * 3;
+      acc_[e] = std::min<int64_t>(t.A[e], 0) * 3 + std::min<int64_t>(t.B[e], 0) * 3;
+      if (narrow_ok_)
+        for (int h = 0; h < 16; h += 8) {
+          _mm256_store_si256(reinterpret_cast<__m256i*>(off32_[e] + h),
+                             _mm512_maskz_cvtepi64_epi32(0xFF, _mm512_load_si512(off_[e] + h)));
+          _mm256_store_si256(reinterpret_cast<__m256i*>(offq32_[e] + h),
+                             _mm512_maskz_cvtepi64_epi32(0xFF, _mm512_load_si512(offq_[e] + h)));
+          const __m512i o16 = _mm512_load_si512(off16_[e] + h);
+          _mm256_store_si256(reinterpret_cast<__m256i*>(off16r32_[e] + h),
+                             _mm512_maskz_cvtepi64_epi32(0xFF, _mm512_add_epi64(o16, _mm512_set1_epi64(rej_[e]))));
+          _mm256_store_si256(reinterpret_cast<__m256i*>(off16a32_[e] + h),
+                             _mm512_maskz_cvtepi64_epi32(0xFF, _mm512_add_epi64(o16, _mm512_set1_epi64(acc_[e]))));
+        }
+    }
+#else
     for (int e = 0; e < 3; ++e) {
       for (int k = 0; k < 16; ++k) off_[e][k] = t.A[e] * (k & 3) + t.B[e] * (k >> 2);
       for (int i = 0; i < 16; ++i) offq_[e][i] = t.A[e] * lane_dx(i) + t.B[e] * lane_dy(i);
@@ -599,19 +640,6 @@ class TileRaster {
       rej_[e] = std::max<int64_t>(t.A[e], 0) * 3 + std::max<int64_t>(t.B[e], 0) * 3;
       acc_[e] = std::min<int64_t>(t.A[e], 0) * 3 + std::min<int64_t>(t.B[e], 0) * 3;
     }
-#if CGP_RASTER_AVX512
-    // Every offset above within ±15 (|A| + |B|): below 2^29 in magnitude, the offsets fit in 32
-    // bits, and an edge value within ±2^30 (narrow) plus any of them fits too.
-    narrow_ok_ = sh_.narrow_edges;
-    for (int e = 0; e < 3; ++e) narrow_ok_ = narrow_ok_ && std::abs(t.A[e]) + std::abs(t.B[e]) < (int64_t{1} << 25);
-    if (narrow_ok_)
-      for (int e = 0; e < 3; ++e)
-        for (int k = 0; k < 16; ++k) {
-          off32_[e][k] = static_cast<int32_t>(off_[e][k]);
-          offq32_[e][k] = static_cast<int32_t>(offq_[e][k]);
-          off16r32_[e][k] = static_cast<int32_t>(off16_[e][k] + rej_[e]);
-          off16a32_[e][k] = static_cast<int32_t>(off16_[e][k] + acc_[e]);
-        }
 #endif
   }
 
