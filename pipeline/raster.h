@@ -33,6 +33,9 @@
 // varyings are 16-wide; a block whose four quads are live is interpolated straight into the
 // batch, and a block with every pixel live is written as four 16-byte rows; 4x4-block
 // reject/accept inside a split 16x16 block and the per-pixel masks are 16-wide int64 compares.
+// Where a triangle's edge coefficients are below 2^25 and a block's edge value lies within
+// ±2^30 (small triangles), the masks and barycentrics take the same integers in 32-bit lanes
+// (one vector instead of two; the same conversion to float): DrawOptions::narrow_edges.
 // Counters are kept per tile and added once (no cache line shared between threads).
 #pragma once
 
