@@ -600,12 +600,13 @@ class TileRaster {
     // of every tile).
     alignas(64) static constexpr int64_t kCol[16] = {0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3};
     alignas(64) static constexpr int64_t kRow[16] = {0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3};
-    alignas(64) static constexpr int64_t kLaneX[16] = {lane_dx(0), lane_dx(1), lane_dx(2), lane_dx(3), lane_dx(4), lane_dx(5),
-                                                       lane_dx(6), lane_dx(7), lane_dx(8), lane_dx(9), lane_dx(10),
-                                                       lane_dx(11), lane_dx(12), lane_dx(13), lane_dx(14), lane_dx(15)};
-    alignas(64) static constexpr int64_t kLaneY[16] = {lane_dy(0), lane_dy(1), lane_dy(2), lane_dy(3), lane_dy(4), lane_dy(5),
-                                                       lane_dy(6), lane_dy(7), lane_dy(8), lane_dy(9), lane_dy(10),
-                                                       lane_dy(11), lane_dy(12), lane_dy(13), lane_dy(14), lane_dy(15)};
+    alignas(64) static constexpr int64_t kLaneX[16] = {0, 1, 0, 1, 2, 3, 2, 3, 0, 1, 0, 1, 2, 3, 2, 3};
+    alignas(64) static constexpr int64_t kLaneY[16] = {0, 0, 1, 1, 0, 0, 1, 1, 2, 2, 3, 3, 2, 2, 3, 3};
+    static_assert([] {
+      for (int i = 0; i < 16; ++i)
+        if (kLaneX[i] != lane_dx(i) || kLaneY[i] != lane_dy(i)) return false;
+      return true;
+    }());
     // Every offset within ±15 (|A| + |B|): below 2^29 in magnitude, they fit in 32 bits, and an
     // edge value within ±2^30 (narrow) plus any of them fits too.
     narrow_ok_ = sh_.narrow_edges;
@@ -662,7 +663,8 @@ class TileRaster {
       float* d = b[e];
 #if CGP_RASTER_AVX512
       if (narrow(base)) {  // the same integers in 32 bits: the same conversion to float
-        const __m512i v = _mm512_add_epi32(_mm512_set1_epi32(static_cast<int32_t>(base)), _mm512_load_si512(offq32_[e]));
+        const __m512i v =
+            _mm512_add_epi32(_mm512_set1_epi32(static_cast<int32_t>(base)), _mm512_load_si512(offq32_[e]));
         _mm512_store_ps(d, _mm512_mul_ps(_mm512_maskz_cvtepi32_ps(kAll, v), _mm512_set1_ps(s)));
         continue;
       }

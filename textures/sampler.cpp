@@ -645,7 +645,11 @@ struct FastLanes {
                     uint64_t& texels) {
     alignas(64) float lv[kW], idx[kW];
     alignas(64) int32_t sb[kW];
-    for (int i = 0; i < kW; ++i) lv[i] = lam[i < m ? i : 0], sb[i] = slot_base[i < m ? i : 0], idx[i] = static_cast<float>(i);
+    for (int i = 0; i < kW; ++i) {
+      lv[i] = lam[i < m ? i : 0];
+      sb[i] = slot_base[i < m ? i : 0];
+      idx[i] = static_cast<float>(i);
+    }
     const vf l(lv, stdx::vector_aligned);
     const auto mag = !(l > 0.0f);  // magnification: lambda <= 0 or NaN
     const Filter f = st.min_filter;

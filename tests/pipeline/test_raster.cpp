@@ -572,8 +572,9 @@ TEST(DepthBounds, AnEqualDepthIsNeverSkippedAndBlocksReachingPastTheStoredOnesAr
 TEST(NarrowEdges, SameImageAndCountsAsSixtyFourBitEdges) {
   // Triangles from a fraction of a pixel to far past the framebuffer (whose edge values reach
   // 2^40 and more, so that the 32-bit arithmetic applies to some 4x4 blocks of a triangle and not
-  // to others), a third of them with edges through pixel centres (the ties), drawn with the 32-bit edges where they fit and with 64-bit edges everywhere:
-  // bit-identical colour and depth, the same counters, with the depth test and without.
+  // to others), a third of them with edges through pixel centres (the ties), drawn with the
+  // 32-bit edges where they fit and with 64-bit edges everywhere: bit-identical colour and
+  // depth, the same counters, with the depth test and without.
   std::mt19937 rng(77);
   std::uniform_real_distribution<double> px(-50.0, 370.0), unit(0.0, 1.0), logr(-1.0, 11.0);
   std::uniform_real_distribution<float> depth(-0.9f, 0.9f), w(0.5f, 2.0f);
@@ -585,7 +586,8 @@ TEST(NarrowEdges, SameImageAndCountsAsSixtyFourBitEdges) {
       std::vector<Vertex> v;
       for (int k = 0; k < 400; ++k) {
         const double cx = px(rng), cy = px(rng) * 0.75, r = std::exp2(logr(rng));
-        const F4 col{static_cast<float>(unit(rng)), static_cast<float>(unit(rng)), static_cast<float>(k) / 512.0f, 1.0f};
+        const F4 col{static_cast<float>(unit(rng)), static_cast<float>(unit(rng)), static_cast<float>(k) / 512.0f,
+                     1.0f};
         const bool snap = k % 3 == 0;  // vertices on a half-pixel grid: edges through pixel centres
         for (int i = 0; i < 3; ++i) {
           const double a = unit(rng) * 6.2831853;
@@ -604,7 +606,8 @@ TEST(NarrowEdges, SameImageAndCountsAsSixtyFourBitEdges) {
         o.narrow_edges = narrow;
         cgp::Pipeline<testprog::PassVP, testprog::InterpFP>::draw(narrow ? on : off, st, v, {}, {}, {}, o);
       }
-      SCOPED_TRACE(::testing::Message() << "depth " << depth_test << (lanes == cgp::LaneMode::Simd ? " simd" : " scalar"));
+      SCOPED_TRACE(::testing::Message() << "depth " << depth_test
+                                        << (lanes == cgp::LaneMode::Simd ? " simd" : " scalar"));
       const size_t n = 320 * 240;
       EXPECT_EQ(std::memcmp(on.rgba8(), off.rgba8(), 4 * n), 0);
       EXPECT_EQ(std::memcmp(on.depth(), off.depth(), n * sizeof(float)), 0);

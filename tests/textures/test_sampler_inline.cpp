@@ -138,10 +138,8 @@ bool check_cube(const tex::SamplerCube& smp, const float* x, const float* y, con
   return true;
 }
 
-/// 4 quads at random places; `step` (in texture coordinates) apart inside each quad, so rho =
+/// 4 quads at random places; quad q's pixels `step[q]` (in texture coordinates) apart, so rho =
 /// step * size: magnified below 1 / size. One lane in 8 of the wild batches is a special value.
-/// Four quads at random places, quad q's pixels step[q] apart (texture coordinate units), with
-/// special values in some lanes when wild.
 void quads(std::mt19937& rng, const float (&step)[4], bool wild, float (&s)[kW], float (&t)[kW]) {
   std::uniform_real_distribution<float> u(-3.0f, 3.0f);
   const float special[] = {0.0f, -0.0f, 1.0f, 1e7f, -1e30f, std::numeric_limits<float>::quiet_NaN(),
@@ -158,6 +156,7 @@ void quads(std::mt19937& rng, const float (&step)[4], bool wild, float (&s)[kW],
     for (int i = 0; i < kW; ++i)
       if (rng() % 8 == 0) (rng() % 2 ? s[i] : t[i]) = special[rng() % (sizeof(special) / sizeof(float))];
 }
+/// The same with one step for the 4 quads.
 void quads(std::mt19937& rng, float step, bool wild, float (&s)[kW], float (&t)[kW]) {
   const float steps[4] = {step, step, step, step};
   quads(rng, steps, wild, s, t);
