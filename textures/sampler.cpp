@@ -19,6 +19,7 @@
 
 #include "pipeline/counters.h"
 #include "textures/enum_names.h"
+#include "textures/lod_log2.h"
 #include "textures/normalizers.h"
 #include "textures/normcube.h"
 #include "textures/sampler_fast.h"
@@ -269,7 +270,7 @@ inline float quad_lambda(float dudx, float dvdx, float dudy, float dvdy, float b
   const float ry = std::sqrt(dudy * dudy + dvdy * dvdy);
   const float rho = std::max(rx, ry);
   if (bias == 0.0f && !(rho > 1.0f)) return 0.0f;
-  return std::log2(rho) + bias;
+  return lod_log2(rho) + bias;
 }
 
 /// lambda for every lane: per quad from coarse differences when n % 4 == 0, else the explicit lod.
@@ -570,29 +571,15 @@ void fill_constant(float* out, int n, float r, float g, float b, float a) {
 }
 
 /// lane_lambdas with LaneDerivatives for m <= 16 lanes at once: per lane the same operations as
-/// quad_lambda (the same products and sums in the same order, a correctly rounded square root,
-/// std::max's choice), and std::log2 itself, lane by lane, only where quad_lambda calls it.
+/// quad_lambda (fast::lane_lambda16).
 void lane_lambdas16(const LaneDerivatives& d, int base, int m, float w0, float h0, float bias, float* lam) {
-  alignas(64) float r[kW];
-  {
-    alignas(64) float a[4][kW] = {};
-    const float* rows[4] = {d.dsdx + base, d.dtdx + base, d.dsdy + base, d.dtdy + base};
-    for (int k = 0; k < 4; ++k) std::memcpy(a[k], rows[k], sizeof(float) * static_cast<size_t>(m));
-    const vf dudx = vf(a[0], stdx::vector_aligned) * w0, dvdx = vf(a[1], stdx::vector_aligned) * h0;
-    const vf dudy = vf(a[2], stdx::vector_aligned) * w0, dvdy = vf(a[3], stdx::vector_aligned) * h0;
-    const vf rx = vsqrt(dudx * dudx + dvdx * dvdx), ry = vsqrt(dudy * dudy + dvdy * dvdy);
-    vf rho = rx;  // std::max(rx, ry): rx < ry ? ry : rx
-    where(rx < ry, rho) = ry;
-    rho.copy_to(r, stdx::vector_aligned);
-  }
-  // quad_lambda: without a bias, rho <= 1 (or NaN) gives 0; every other lane log2(rho) + bias.
-  unsigned need = 0;
-  for (int i = 0; i < m; ++i) need |= static_cast<unsigned>(bias != 0.0f || r[i] > 1.0f) << i;
-  std::fill(lam, lam + m, 0.0f);
-  for (; need != 0; need &= need - 1) {
-    const int i = std::countr_zero(need);
-    lam[i] = std::log2(r[i]) + bias;
-  }
+  alignas(64) float a[4][kW] = {}, l[kW];
+  const float* rows[4] = {d.dsdx + base, d.dtdx + base, d.dsdy + base, d.dtdy + base};
+  for (int k = 0; k < 4; ++k) std::memcpy(a[k], rows[k], sizeof(float) * static_cast<size_t>(m));
+  const vf dudx = vf(a[0], stdx::vector_aligned) * w0, dvdx = vf(a[1], stdx::vector_aligned) * h0;
+  const vf dudy = vf(a[2], stdx::vector_aligned) * w0, dvdy = vf(a[3], stdx::vector_aligned) * h0;
+  fast::lane_lambda16(dudx, dvdx, dudy, dvdy, bias).copy_to(l, stdx::vector_aligned);
+  std::memcpy(lam, l, sizeof(float) * static_cast<size_t>(m));
 }
 
 /// What each of 16 lanes samples (from choose_levels), and the texel count.

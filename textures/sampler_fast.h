@@ -31,6 +31,7 @@
 #endif
 
 #include "pipeline/counters.h"
+#include "textures/lod_log2.h"
 #include "textures/sampler.h"
 #include "textures/simd16.h"
 #include "textures/texture.h"
@@ -522,6 +523,58 @@ CGT_INLINE bool lanes_magnified(vf dsdx, vf dtdx, vf dsdy, vf dtdy, float w0, fl
   return stdx::none_of((x == x) && (x > edge || y > edge));
 }
 
+/// quad_lambda (textures/sampler.cpp) for 16 lanes from their differences in texel units of level
+/// 0 (each lane its quad's): the same products and sums in the same order, correctly rounded
+/// square roots, std::max's choice (rx < ry ? ry : rx) and lod_log2; 0 where there is no bias and
+/// rho <= 1 or NaN (magnified).
+CGT_INLINE vf lane_lambda16(vf dudx, vf dvdx, vf dudy, vf dvdy, float bias) {
+  const vf rx = vsqrt(dudx * dudx + dvdx * dvdx), ry = vsqrt(dudy * dudy + dvdy * dvdy);
+  vf rho = rx;
+  where(rx < ry, rho) = ry;
+  alignas(64) float r[kW], l[kW];
+  rho.copy_to(r, stdx::vector_aligned);
+  lod_log2_16(r, l);
+  vf lam = vf(l, stdx::vector_aligned) + bias;
+  if (bias == 0.0f) where(!(rho > 1.0f), lam) = 0.0f;
+  return lam;
+}
+
+/// Each of 16 lanes' quad differences (lanes 4q … 4q + 3 are quad q's pixels 00, 10, 01, 11) in
+/// texel units of a w0 x h0 level: (s1 - s0) * w0, (t1 - t0) * h0, (s2 - s0) * w0, (t2 - t0) * h0,
+/// as lane_lambdas computes them.
+CGT_INLINE void quad_differences(vf s, vf t, float w0, float h0, vf& dudx, vf& dvdx, vf& dudy, vf& dvdy) {
+  alignas(64) float a[kW], b[kW];
+  s.copy_to(a, stdx::vector_aligned);
+  t.copy_to(b, stdx::vector_aligned);
+#if defined(__AVX512F__)
+  // Each lane's quad's first, second and third pixel: permutes, as quads_magnified.
+  const __mmask16 all = 0xFFFF;
+  const __m512i i0 = _mm512_set_epi32(12, 12, 12, 12, 8, 8, 8, 8, 4, 4, 4, 4, 0, 0, 0, 0);
+  const __m512i i1 = _mm512_maskz_add_epi32(all, i0, _mm512_set1_epi32(1));
+  const __m512i i2 = _mm512_maskz_add_epi32(all, i0, _mm512_set1_epi32(2));
+  const __m512 vs = _mm512_load_ps(a), vt = _mm512_load_ps(b);
+  const __m512 s0 = _mm512_maskz_permutexvar_ps(all, i0, vs), t0 = _mm512_maskz_permutexvar_ps(all, i0, vt);
+  const __m512 vw = _mm512_set1_ps(w0), vh = _mm512_set1_ps(h0);
+  const auto out = [](__m512 v) {
+    alignas(64) float r[kW];
+    _mm512_store_ps(r, v);
+    return vf(r, stdx::vector_aligned);
+  };
+  dudx = out(_mm512_mul_ps(_mm512_sub_ps(_mm512_maskz_permutexvar_ps(all, i1, vs), s0), vw));
+  dvdx = out(_mm512_mul_ps(_mm512_sub_ps(_mm512_maskz_permutexvar_ps(all, i1, vt), t0), vh));
+  dudy = out(_mm512_mul_ps(_mm512_sub_ps(_mm512_maskz_permutexvar_ps(all, i2, vs), s0), vw));
+  dvdy = out(_mm512_mul_ps(_mm512_sub_ps(_mm512_maskz_permutexvar_ps(all, i2, vt), t0), vh));
+#else
+  alignas(64) float p[6][kW];
+  for (int i = 0; i < kW; ++i) {
+    const int q = i & ~3;
+    p[0][i] = a[q], p[1][i] = b[q], p[2][i] = a[q + 1], p[3][i] = b[q + 1], p[4][i] = a[q + 2], p[5][i] = b[q + 2];
+  }
+  const auto v = [&](int k) { return vf(p[k], stdx::vector_aligned); };
+  dudx = (v(2) - v(0)) * w0, dvdx = (v(3) - v(1)) * h0, dudy = (v(4) - v(0)) * w0, dvdy = (v(5) - v(1)) * h0;
+#endif
+}
+
 /// select_face on 16 lanes: the same comparisons and operations per lane, without branches.
 /// face_index the face, fs and ft the face coordinates.
 CGT_INLINE void vselect_face(vf x, vf y, vf z, vi& face_index, vf& fs, vf& ft) {
@@ -590,11 +643,11 @@ CGT_INLINE void math_normalize16(vf x, vf y, vf z, vf (&rgba)[4]) {
   rgba[3] = 1.0f;
 }
 
-/// One bilinear level-0 lookup of 16 lanes with both wraps REPEAT (power-of-two sizes) or both
-/// CLAMP_TO_EDGE, in exact precision: fast_pass's linear case, RGB8 alpha 1.
+/// One bilinear lookup of 16 lanes in info's level with both wraps REPEAT (power-of-two sizes) or
+/// both CLAMP_TO_EDGE, in exact precision: fast_pass's linear case, RGB8 alpha 1.
 template <bool kInUnit>
-CGT_INLINE void level0_linear(const int32_t* tex, const SlotInfo& info, bool repeat, bool rgba8, vf s, vf t,
-                              vf (&rgba)[4]) {
+CGT_INLINE void bilinear_level(const int32_t* tex, const SlotInfo& info, bool repeat, bool rgba8, vf s, vf t,
+                               vf (&rgba)[4]) {
   constexpr Wrap R = Wrap::Repeat, C = Wrap::ClampToEdge;
   if (repeat) fast_pass<4, false, R, R, true, kInUnit>(tex, info, s, t, rgba);
   else fast_pass<4, false, C, C, true, kInUnit>(tex, info, s, t, rgba);
@@ -610,6 +663,43 @@ CGT_INLINE void level0_linear(const int32_t* tex, const SlotInfo& info, bool rep
 // the bits and the counts, that sample2D / sampleCube take for the same 16 lanes; the tests check
 // that. False, with nothing done, for every other case: the caller then calls sample2D /
 // sampleCube.
+
+/// sample2D_inline's lookup where some lane is minified, for LINEAR_MIPMAP_LINEAR without a bias
+/// when every lane's lambda is below 1 (the first two levels; the Chapter 8 normal map at about
+/// one texel per pixel, where a batch is partly minified): level 0 bilinear for every lane, level 1
+/// bilinear, and the minified lanes (lambda > 0) blended as (1 - lambda) * level0 + lambda *
+/// level1 (choose_levels gives d1 = 0, d2 = 1, frac = lambda), as sample2D's fast path does for the
+/// same lanes. False, with nothing done, otherwise.
+CGT_INLINE bool sample2D_levels01(const Sampler2D& sp, const PackedLevels& T, bool repeat, vf s, vf t,
+                                  const LaneDerivatives* d, vf (&rgba)[4]) {
+  const Texture2D* tex = sp.texture;
+  const SamplerState& st = sp.state;
+  if (st.lod_bias != 0.0f || st.min_filter != Filter::LinearMipmapLinear || std::min(tex->levels(), kMaxLevels) < 2)
+    return false;
+  const float w0 = T.fw[0], h0 = T.fh[0];
+  vf dudx, dvdx, dudy, dvdy;
+  if (d != nullptr) {
+    dudx = vload(d->dsdx) * w0, dvdx = vload(d->dtdx) * h0, dudy = vload(d->dsdy) * w0, dvdy = vload(d->dtdy) * h0;
+  } else {
+    quad_differences(s, t, w0, h0, dudx, dvdx, dudy, dvdy);
+  }
+  const vf lam = lane_lambda16(dudx, dvdx, dudy, dvdy, 0.0f);
+  if (stdx::any_of(lam >= 1.0f)) return false;  // (NaN lanes are magnified: lambda 0)
+  const auto* texels = reinterpret_cast<const int32_t*>(tex->packed().data());
+  const bool rgba8 = tex->format() == Format::RGBA8;
+  SlotInfo level0(T, vi(T.off[0]), 0), level1(T, vi(T.off[1]), 1);
+  if (!tex->unorm_planes().empty()) {
+    level0.planes = level1.planes = tex->unorm_planes().data();
+    level0.plane_size = level1.plane_size = tex->packed().size();
+  }
+  vf b[4];
+  bilinear_level<false>(texels, level0, repeat, rgba8, s, t, rgba);
+  bilinear_level<false>(texels, level1, repeat, rgba8, s, t, b);
+  const auto two = lam > 0.0f;
+  for (int c = 0; c < (rgba8 ? 4 : 3); ++c) where(two, rgba[c]) = (1.0f - lam) * rgba[c] + lam * b[c];  // RGB8: alpha 1
+  count(sp.unit, kW, 4 * kW + 4 * static_cast<uint64_t>(stdx::popcount(two)));
+  return true;
+}
 
 /// tex2D: RGB8 / RGBA8, exact precision, LINEAR magnification, wraps REPEAT (power-of-two sizes)
 /// or CLAMP_TO_EDGE on both axes, and the 4 quads magnified (or no level of detail at all): the
@@ -630,10 +720,10 @@ CGT_INLINE bool sample2D_inline(const Sampler2D& sp, vf s, vf t, const LaneDeriv
       !(st.lod_bias == 0.0f &&
         (d == nullptr ? quads_magnified(s, t, T.fw[0], T.fh[0])
                       : lanes_magnified(vload(d->dsdx), vload(d->dtdx), vload(d->dsdy), vload(d->dtdy), T.fw[0], T.fh[0]))))
-    [[unlikely]] return false;
+    [[unlikely]] return sample2D_levels01(sp, T, repeat, s, t, d, rgba);
   SlotInfo level0(T, vi(T.off[0]), 0);
   if (!tex->unorm_planes().empty()) level0.planes = tex->unorm_planes().data(), level0.plane_size = packed.size();
-  level0_linear<false>(reinterpret_cast<const int32_t*>(packed.data()), level0, repeat,
+  bilinear_level<false>(reinterpret_cast<const int32_t*>(packed.data()), level0, repeat,
                        tex->format() == Format::RGBA8, s, t, rgba);
   count(sp.unit, kW, 4 * kW);
   return true;
@@ -668,7 +758,7 @@ CGT_INLINE bool sampleCube_inline(const SamplerCube& sp, vf x, vf y, vf z, vf (&
   SlotInfo info(T, strided ? off0 + face * stride : vgather(T.off, face * kMaxLevels), 0);
   if (!cube->unorm_planes().empty()) info.planes = cube->unorm_planes().data(), info.plane_size = packed.size();
   // vselect_face's s and t lie in [0, 1]: |sc|, |tc| <= |ma|, and NaN, 0 and inf/inf give 0.5.
-  level0_linear<true>(reinterpret_cast<const int32_t*>(packed.data()), info, false, cube->format() == Format::RGBA8,
+  bilinear_level<true>(reinterpret_cast<const int32_t*>(packed.data()), info, false, cube->format() == Format::RGBA8,
                       s, t, rgba);
   count(sp.unit, kW, 4 * kW);
   return true;

@@ -7,6 +7,7 @@ cgpipe_add_test(test_textures
   normalizers_test.cpp
   test_sampler_fast.cpp
   test_sampler_inline.cpp
+  test_lod_log2.cpp
 )
 target_link_libraries(test_textures PRIVATE cgpipe_textures)
 

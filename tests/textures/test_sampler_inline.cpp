@@ -188,7 +188,7 @@ TEST(SamplerInline, Matches2DCallWhereItApplies) {
         for (Wrap ws : {Wrap::Repeat, Wrap::ClampToEdge, Wrap::MirroredRepeat})
           for (Wrap wt : {Wrap::Repeat, Wrap::ClampToEdge})
             for (Precision p : {Precision::Exact, Precision::Hardware})
-              for (int batch = 0; batch < 7; ++batch) {
+              for (int batch = 0; batch < 8; ++batch) {
                 tex::Sampler2D smp{.texture = &texs[k], .unit = kUnit};
                 smp.state = {.min_filter = minf, .mag_filter = magf, .wrap_s = ws, .wrap_t = wt, .precision = p};
                 smp.state.srgb = batch == 5 && k == 0;
@@ -204,6 +204,14 @@ TEST(SamplerInline, Matches2DCallWhereItApplies) {
                   float steps[4];
                   for (float& d : steps) d = pick[rng() % 8] / size;
                   quads(rng, steps, rng() % 2 == 0, s, t);
+                } else if (batch == 7) {
+                  // Magnified quads and quads between levels 0 and 1 (rho in (1, 2)), the first
+                  // one always between: the normal map's batches at about one texel per pixel.
+                  const float pick[] = {0.4f, 1.0f, 1.05f, 1.5f, 1.99f};
+                  float steps[4];
+                  for (float& d : steps) d = pick[rng() % 5] / size;
+                  steps[0] = 1.3f / size;
+                  quads(rng, steps, false, s, t);
                 } else {
                   quads(rng, step, batch == 1, s, t);
                 }
@@ -222,9 +230,16 @@ TEST(SamplerInline, Matches2DCallWhereItApplies) {
                 if (k == 0 && wraps_ok && p == Precision::Exact && magf == Filter::Linear && batch == 0) {
                   EXPECT_TRUE(inline_ok) << tex::to_string(minf) << " batch " << batch;
                 }
-                // Minified quads of a mipmapped texture need a level of detail: the call.
+                // Minified quads of a mipmapped texture need a level of detail: the call, except
+                // for LINEAR_MIPMAP_LINEAR between the first two levels (sample2D_levels01).
                 if (batch == 3 && k != 3 && minf != Filter::Linear) {
                   EXPECT_FALSE(inline_ok);
+                }
+                if (batch == 7 && (k == 0 || k == 1) && wraps_ok && p == Precision::Exact && magf == Filter::Linear &&
+                    !smp.state.srgb) {
+                  // (LINEAR for both filters needs no level of detail at all.)
+                  EXPECT_EQ(inline_ok, minf == Filter::LinearMipmapLinear || minf == Filter::Linear)
+                      << tex::to_string(minf);
                 }
                 if (HasFailure()) return;
               }
