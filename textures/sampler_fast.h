@@ -482,6 +482,24 @@ CGT_INLINE void fast_pass(const int32_t* tex, const SlotInfo& L, vf s, vf t, Fas
   }
 }
 
+#if defined(__AVX512F__)
+/// Each of 16 lanes' quad differences (lanes 4q … 4q + 3 are quad q's pixels 00, 10, 01, 11) in
+/// texel units of a w0 x h0 level: d = {(s1 - s0) * w0, (t1 - t0) * h0, (s2 - s0) * w0, (t2 - t0) *
+/// h0}, as lane_lambdas computes them; each lane's quad's pixels 0, 1 and 2 by permutes.
+CGT_INLINE void quad_differences512(__m512 vs, __m512 vt, float w0, float h0, __m512 (&d)[4]) {
+  const __mmask16 all = 0xFFFF;
+  const __m512i i0 = _mm512_set_epi32(12, 12, 12, 12, 8, 8, 8, 8, 4, 4, 4, 4, 0, 0, 0, 0);
+  const __m512i i1 = _mm512_maskz_add_epi32(all, i0, _mm512_set1_epi32(1));
+  const __m512i i2 = _mm512_maskz_add_epi32(all, i0, _mm512_set1_epi32(2));
+  const __m512 s0 = _mm512_maskz_permutexvar_ps(all, i0, vs), t0 = _mm512_maskz_permutexvar_ps(all, i0, vt);
+  const __m512 vw = _mm512_set1_ps(w0), vh = _mm512_set1_ps(h0);
+  d[0] = _mm512_mul_ps(_mm512_sub_ps(_mm512_maskz_permutexvar_ps(all, i1, vs), s0), vw);
+  d[1] = _mm512_mul_ps(_mm512_sub_ps(_mm512_maskz_permutexvar_ps(all, i1, vt), t0), vh);
+  d[2] = _mm512_mul_ps(_mm512_sub_ps(_mm512_maskz_permutexvar_ps(all, i2, vs), s0), vw);
+  d[3] = _mm512_mul_ps(_mm512_sub_ps(_mm512_maskz_permutexvar_ps(all, i2, vt), t0), vh);
+}
+#endif
+
 /// Whether quad_lambda without a bias gives 0 for each of the 4 quads of 16 lanes (rho <= 1 or
 /// NaN: magnified), from its differences 16 lanes at once (each lane its quad's). Without the
 /// square roots: for a float X >= 0, sqrt(X) > 1 exactly when X > 1 + 2^-23 (sqrt(1 + 2^-23)
@@ -490,17 +508,9 @@ CGT_INLINE void fast_pass(const int32_t* tex, const SlotInfo& L, vf s, vf t, Fas
 /// X > 1 + 2^-23 or Y > 1 + 2^-23. Without AVX-512: false, and lane_lambdas decides.
 CGT_INLINE bool quads_magnified(const float* s, const float* t, float w0, float h0) {
 #if defined(__AVX512F__)
-  const __mmask16 all = 0xFFFF;
-  const __m512i i0 = _mm512_set_epi32(12, 12, 12, 12, 8, 8, 8, 8, 4, 4, 4, 4, 0, 0, 0, 0);
-  const __m512i i1 = _mm512_maskz_add_epi32(all, i0, _mm512_set1_epi32(1));
-  const __m512i i2 = _mm512_maskz_add_epi32(all, i0, _mm512_set1_epi32(2));
-  const __m512 vs = _mm512_loadu_ps(s), vt = _mm512_loadu_ps(t);
-  const __m512 s0 = _mm512_maskz_permutexvar_ps(all, i0, vs), t0 = _mm512_maskz_permutexvar_ps(all, i0, vt);
-  const __m512 vw = _mm512_set1_ps(w0), vh = _mm512_set1_ps(h0);
-  const __m512 dudx = _mm512_mul_ps(_mm512_sub_ps(_mm512_maskz_permutexvar_ps(all, i1, vs), s0), vw);
-  const __m512 dvdx = _mm512_mul_ps(_mm512_sub_ps(_mm512_maskz_permutexvar_ps(all, i1, vt), t0), vh);
-  const __m512 dudy = _mm512_mul_ps(_mm512_sub_ps(_mm512_maskz_permutexvar_ps(all, i2, vs), s0), vw);
-  const __m512 dvdy = _mm512_mul_ps(_mm512_sub_ps(_mm512_maskz_permutexvar_ps(all, i2, vt), t0), vh);
+  __m512 d[4];
+  quad_differences512(_mm512_loadu_ps(s), _mm512_loadu_ps(t), w0, h0, d);
+  const __m512 dudx = d[0], dvdx = d[1], dudy = d[2], dvdy = d[3];
   const __m512 x = _mm512_add_ps(_mm512_mul_ps(dudx, dudx), _mm512_mul_ps(dvdx, dvdx));
   const __m512 y = _mm512_add_ps(_mm512_mul_ps(dudy, dudy), _mm512_mul_ps(dvdy, dvdy));
   const __m512 edge = _mm512_set1_ps(0x1.000002p0f);  // 1 + 2^-23
@@ -539,31 +549,18 @@ CGT_INLINE vf lane_lambda16(vf dudx, vf dvdx, vf dudy, vf dvdy, float bias) {
   return lam;
 }
 
-/// Each of 16 lanes' quad differences (lanes 4q … 4q + 3 are quad q's pixels 00, 10, 01, 11) in
-/// texel units of a w0 x h0 level: (s1 - s0) * w0, (t1 - t0) * h0, (s2 - s0) * w0, (t2 - t0) * h0,
-/// as lane_lambdas computes them.
+/// quad_differences512 on simd vectors (a plain loop without AVX-512).
 CGT_INLINE void quad_differences(vf s, vf t, float w0, float h0, vf& dudx, vf& dvdx, vf& dudy, vf& dvdy) {
   alignas(64) float a[kW], b[kW];
   s.copy_to(a, stdx::vector_aligned);
   t.copy_to(b, stdx::vector_aligned);
 #if defined(__AVX512F__)
-  // Each lane's quad's first, second and third pixel: permutes, as quads_magnified.
-  const __mmask16 all = 0xFFFF;
-  const __m512i i0 = _mm512_set_epi32(12, 12, 12, 12, 8, 8, 8, 8, 4, 4, 4, 4, 0, 0, 0, 0);
-  const __m512i i1 = _mm512_maskz_add_epi32(all, i0, _mm512_set1_epi32(1));
-  const __m512i i2 = _mm512_maskz_add_epi32(all, i0, _mm512_set1_epi32(2));
-  const __m512 vs = _mm512_load_ps(a), vt = _mm512_load_ps(b);
-  const __m512 s0 = _mm512_maskz_permutexvar_ps(all, i0, vs), t0 = _mm512_maskz_permutexvar_ps(all, i0, vt);
-  const __m512 vw = _mm512_set1_ps(w0), vh = _mm512_set1_ps(h0);
-  const auto out = [](__m512 v) {
-    alignas(64) float r[kW];
-    _mm512_store_ps(r, v);
-    return vf(r, stdx::vector_aligned);
-  };
-  dudx = out(_mm512_mul_ps(_mm512_sub_ps(_mm512_maskz_permutexvar_ps(all, i1, vs), s0), vw));
-  dvdx = out(_mm512_mul_ps(_mm512_sub_ps(_mm512_maskz_permutexvar_ps(all, i1, vt), t0), vh));
-  dudy = out(_mm512_mul_ps(_mm512_sub_ps(_mm512_maskz_permutexvar_ps(all, i2, vs), s0), vw));
-  dvdy = out(_mm512_mul_ps(_mm512_sub_ps(_mm512_maskz_permutexvar_ps(all, i2, vt), t0), vh));
+  __m512 d[4];
+  quad_differences512(_mm512_load_ps(a), _mm512_load_ps(b), w0, h0, d);
+  alignas(64) float r[4][kW];
+  for (int k = 0; k < 4; ++k) _mm512_store_ps(r[k], d[k]);
+  dudx = vf(r[0], stdx::vector_aligned), dvdx = vf(r[1], stdx::vector_aligned);
+  dudy = vf(r[2], stdx::vector_aligned), dvdy = vf(r[3], stdx::vector_aligned);
 #else
   alignas(64) float p[6][kW];
   for (int i = 0; i < kW; ++i) {
@@ -704,7 +701,8 @@ CGT_INLINE bool sample2D_levels01(const Sampler2D& sp, const PackedLevels& T, bo
 /// tex2D: RGB8 / RGBA8, exact precision, LINEAR magnification, wraps REPEAT (power-of-two sizes)
 /// or CLAMP_TO_EDGE on both axes, and the 4 quads magnified (or no level of detail at all): the
 /// bilinear level-0 lookup. With d, the 16 lanes are single pixels, each magnified by its own
-/// quad's differences (sample2D with LaneDerivatives).
+/// quad's differences (sample2D with LaneDerivatives). Where some lane is minified,
+/// sample2D_levels01 answers or declines.
 CGT_INLINE bool sample2D_inline(const Sampler2D& sp, vf s, vf t, const LaneDerivatives* d, vf (&rgba)[4]) {
   const Texture2D* tex = sp.texture;
   const SamplerState& st = sp.state;
@@ -724,7 +722,7 @@ CGT_INLINE bool sample2D_inline(const Sampler2D& sp, vf s, vf t, const LaneDeriv
   SlotInfo level0(T, vi(T.off[0]), 0);
   if (!tex->unorm_planes().empty()) level0.planes = tex->unorm_planes().data(), level0.plane_size = packed.size();
   bilinear_level<false>(reinterpret_cast<const int32_t*>(packed.data()), level0, repeat,
-                       tex->format() == Format::RGBA8, s, t, rgba);
+                        tex->format() == Format::RGBA8, s, t, rgba);
   count(sp.unit, kW, 4 * kW);
   return true;
 }
@@ -759,7 +757,7 @@ CGT_INLINE bool sampleCube_inline(const SamplerCube& sp, vf x, vf y, vf z, vf (&
   if (!cube->unorm_planes().empty()) info.planes = cube->unorm_planes().data(), info.plane_size = packed.size();
   // vselect_face's s and t lie in [0, 1]: |sc|, |tc| <= |ma|, and NaN, 0 and inf/inf give 0.5.
   bilinear_level<true>(reinterpret_cast<const int32_t*>(packed.data()), info, false, cube->format() == Format::RGBA8,
-                      s, t, rgba);
+                       s, t, rgba);
   count(sp.unit, kW, 4 * kW);
   return true;
 }
