@@ -6,9 +6,10 @@
 // x = 2^e * m with m in [sqrt(1/2), sqrt(2)); log2(x) = e + (2 / ln 2) * atanh(r), r = (m - 1) /
 // (m + 1), |r| <= 0.1716, atanh as its odd series to r^13 (the next term is below 2^-39 of the
 // sum), all in double, then rounded once to float. Zero, negative, infinite and NaN inputs give
-// std::log2's exact special values (-inf, NaN, inf, NaN); subnormals are scaled by 2^23 first. Every operation is a plain
-// IEEE double operation in a fixed order (no contraction: -ffp-contract=off), so the scalar and
-// vector forms agree bit for bit; tests/textures/test_lod_log2.cpp checks that and the accuracy.
+// std::log2's exact special values (-inf, NaN, inf, NaN); subnormals are scaled by 2^23 first.
+// Every operation is a plain IEEE double operation in a fixed order (no contraction:
+// -ffp-contract=off), so the scalar and vector forms agree bit for bit;
+// tests/textures/test_lod_log2.cpp checks that and the accuracy.
 #pragma once
 
 #include <bit>
