@@ -26,11 +26,11 @@ void detail::advise_huge_pages(void* p, size_t bytes) noexcept {
 
 // ---- Framebuffer -------------------------------------------------------------------------------
 Framebuffer::Framebuffer(int width, int height, FramebufferFormat format)
-    : width_(width), height_(height), format_(format) {
+    : width_(width), height_(height), pitch_(pitch_for(width)), format_(format) {
   if (width < 1 || height < 1 || width > kMaxFramebufferSize || height > kMaxFramebufferSize)
     throw Error("framebuffer size " + std::to_string(width) + "x" + std::to_string(height) +
                 " is invalid: each side must be 1.." + std::to_string(kMaxFramebufferSize));
-  const size_t n = static_cast<size_t>(width) * static_cast<size_t>(height);
+  const size_t n = static_cast<size_t>(pitch_) * static_cast<size_t>(height);
   // Uninitialised (CacheAlignedAllocator); the recorded clear_ (0, depth 1) is written first.
   rgba8_.resize(n * 4);
   if (format.depth) depth_.resize(n);
@@ -40,8 +40,8 @@ Framebuffer::Framebuffer(int width, int height, FramebufferFormat format)
   tile_clean_.assign(tiles_x * tiles_y, 0);  // nothing written yet
 }
 Framebuffer::Framebuffer(const Framebuffer& o)
-    : width_(o.width_), height_(o.height_), format_(o.format_), pending_(false), clear_(o.clear_) {
-  o.resolve();  // copy written values, never uninitialised planes
+    : width_(o.width_), height_(o.height_), pitch_(o.pitch_), format_(o.format_), pending_(false), clear_(o.clear_) {
+  o.resolve();  // copy written values, never uninitialised planes (only the rows' padding, never read)
   rgba8_ = o.rgba8_;
   depth_ = o.depth_;
   rgba32f_ = o.rgba32f_;
@@ -54,6 +54,29 @@ Framebuffer& Framebuffer::operator=(const Framebuffer& o) {
 }
 int Framebuffer::width() const { return width_; }
 int Framebuffer::height() const { return height_; }
+int Framebuffer::pitch() const { return pitch_; }
+int Framebuffer::pitch_for(int width) {
+  const int p = (std::max(width, 1) + 15) & ~15;
+  return (p / 16) % 2 == 0 ? p + 16 : p;
+}
+
+namespace {
+/// Rows [0, h) of w pixels of C values each, from a plane of `pitch` pixels a row, packed.
+template <class T>
+std::vector<T> packed(const T* plane, int w, int h, int pitch, int C) {
+  std::vector<T> out;
+  if (plane == nullptr) return out;
+  out.resize(static_cast<size_t>(w) * static_cast<size_t>(h) * static_cast<size_t>(C));
+  for (int y = 0; y < h; ++y)
+    std::memcpy(out.data() + static_cast<size_t>(y) * w * C, plane + static_cast<size_t>(y) * pitch * C,
+                sizeof(T) * static_cast<size_t>(w) * C);
+  return out;
+}
+}  // namespace
+
+std::vector<uint8_t> Framebuffer::rgba8_image() const { return packed(rgba8(), width_, height_, pitch_, 4); }
+std::vector<float> Framebuffer::depth_image() const { return packed(depth(), width_, height_, pitch_, 1); }
+std::vector<float> Framebuffer::rgba32f_image() const { return packed(rgba32f(), width_, height_, pitch_, 4); }
 const FramebufferFormat& Framebuffer::format() const { return format_; }
 const uint8_t* Framebuffer::rgba8() const { return resolve(), rgba8_.data(); }
 uint8_t* Framebuffer::rgba8() { return touch(), rgba8_.data(); }
@@ -98,8 +121,11 @@ uint64_t Framebuffer::hash() const {
     }
   };
   resolve();
-  mix(rgba8_.data(), rgba8_.size());
-  mix(depth_.data(), depth_.size() * sizeof(float));
+  // The pixels row by row (not the padding): the hash of the packed planes.
+  const size_t w = static_cast<size_t>(width_), p = static_cast<size_t>(pitch_);
+  for (int y = 0; y < height_; ++y) mix(rgba8_.data() + 4 * p * static_cast<size_t>(y), 4 * w);
+  if (!depth_.empty())
+    for (int y = 0; y < height_; ++y) mix(depth_.data() + p * static_cast<size_t>(y), w * sizeof(float));
   return h;
 }
 

@@ -84,8 +84,8 @@ inline constexpr size_t kHugePageBytes = size_t(2) << 20;
 void advise_huge_pages(void* p, size_t bytes) noexcept;
 
 /// Cache-line-aligned storage for the framebuffer planes and a draw's arrays. With the plane
-/// 64-byte aligned, a 64-pixel tile row owns whole cache lines (for widths that are multiples of
-/// 16), so threads rendering neighbouring tiles never write the same line (malloc's large blocks
+/// 64-byte aligned, a 64-pixel tile row owns whole cache lines (Framebuffer::pitch() is a multiple
+/// of 16 pixels), so threads rendering neighbouring tiles never write the same line (malloc's large blocks
 /// are only 16-byte aligned, which made every tile row share two lines with its neighbours).
 ///
 /// kHugePages (a draw's vertex outputs and setup arrays): blocks of 2 MiB or more are 2 MiB
@@ -163,12 +163,21 @@ struct FramebufferDraw;
 }  // namespace detail
 
 /// Rows are stored bottom-up as GL window coordinates: row 0 is y = 0, the bottom of the image.
+/// In every plane pixel (x, y) is at index y * pitch() + x: the rows are pitch() >= width()
+/// pixels apart, an odd number of 64-byte cache lines (for RGBA8 and depth). Rows a power of
+/// two of bytes apart (widths 1024, 2048) put a 64x64 tile's rows in the same few sets of the
+/// L1 cache, where they evict each other: 1–6 % of the Chapter 8 scenes' frame time at 1024² and
+/// 2048² on the development VM's Zen 5 (bench/README.md). The *_image() copies are packed.
 class Framebuffer {
  public:
   /// Throws cgp::Error for sizes < 1 or > kMaxFramebufferSize.
   Framebuffer(int width, int height, FramebufferFormat format = {});
   int width() const;
   int height() const;
+  int pitch() const;  ///< pixels from one row of a plane to the next
+  /// The pitch for a width: the width rounded up to a multiple of 16 pixels, and 16 more where
+  /// that is an even number of 16-pixel (64-byte) cache lines.
+  static int pitch_for(int width);
   const FramebufferFormat& format() const;
   Framebuffer(const Framebuffer&);
   Framebuffer& operator=(const Framebuffer&);
@@ -183,19 +192,23 @@ class Framebuffer {
   /// framebuffer just cleared need a lock (as clear and draw, which need exclusive access).
   /// Writes through a pointer from the non-const accessors must be done before the next clear
   /// or draw (each such access marks every tile written, so a later clear rewrites them all).
-  const uint8_t* rgba8() const;     ///< width * height * 4
+  const uint8_t* rgba8() const;     ///< pitch * height * 4 (pixel (x, y) at 4 * (y * pitch + x))
   uint8_t* rgba8();
   const float* depth() const;       ///< null without a depth buffer
   const float* rgba32f() const;     ///< null without a float colour buffer
   uint64_t hash() const;            ///< FNV-1a of colour (and depth when present)
   float* depth();                   ///< null without a depth buffer
   float* rgba32f();                 ///< null without a float colour buffer
+  /// Packed copies of the planes: width * height pixels, row by row (empty without the plane).
+  std::vector<uint8_t> rgba8_image() const;
+  std::vector<float> depth_image() const;
+  std::vector<float> rgba32f_image() const;
 
  private:
   friend struct detail::FramebufferDraw;
   void resolve() const;  ///< writes a pending clear into every plane
   void touch();          ///< resolve(), and the caller may write: no tile is clean
-  int width_ = 0, height_ = 0;
+  int width_ = 0, height_ = 0, pitch_ = 0;
   FramebufferFormat format_{};
   // Mutable: a pending clear is written on first access, also through the const accessors.
   mutable std::vector<uint8_t, detail::CacheAlignedAllocator<uint8_t>> rgba8_;

@@ -127,7 +127,7 @@ void clear_tile(const RasterShared<K>& sh, int tiles_x, uint32_t tile) {
     std::memcpy(&row32[4 * i], c.rgba32f, sizeof c.rgba32f);
   }
   for (int y = y0; y < y1; ++y) {
-    const size_t p = static_cast<size_t>(y) * static_cast<size_t>(sh.W) + static_cast<size_t>(x0);
+    const size_t p = static_cast<size_t>(y) * static_cast<size_t>(sh.pitch) + static_cast<size_t>(x0);
     std::memcpy(sh.rgba8 + 4 * p, row8, 4 * n);
     if (sh.rgba32f) std::memcpy(sh.rgba32f + 4 * p, row32, 4 * n * sizeof(float));
     if (sh.depth_plane) std::fill_n(sh.depth_plane + p, n, c.depth);
@@ -373,7 +373,7 @@ void Pipeline<VP, FP>::draw(Framebuffer& fb, const RasterState& state, std::span
   const detail::DrawTarget target = shade ? detail::FramebufferDraw::take(fb) : detail::DrawTarget{};
   detail::DumpShared dump;
   detail::RasterShared<K> sh{&su, target.rgba8, target.rgba32f, depth ? target.depth : nullptr,
-                             fb.width(), fb.height(), state.depth_func, state.depth_write,
+                             fb.width(), fb.height(), fb.pitch(), state.depth_func, state.depth_write,
                              options.dumps ? &dump : nullptr, target.clear, target.depth, target.clean,
                              options.depth_bounds, options.pixel_lanes, options.narrow_edges};
   size_t first_new = 0;
@@ -413,7 +413,7 @@ void Pipeline<VP, FP>::draw(Framebuffer& fb, const RasterState& state, std::span
         db = &d.buffers.back();
       }
       db->components = 1;
-      db->data.assign(fb.depth(), fb.depth() + static_cast<size_t>(fb.width()) * fb.height());
+      db->data = fb.depth_image();
     }
   }
   st.ms_raster_shade = detail::ms_since(t0);

@@ -191,6 +191,7 @@ struct RasterShared {
   float* rgba32f;
   float* depth;  ///< null without a depth test
   int W, H;
+  int pitch;  ///< Framebuffer::pitch(): pixel (x, y) of a plane at y * pitch + x
   CompareFunc func;
   bool depth_write;
   DumpShared* dump;
@@ -300,7 +301,7 @@ class TileRaster {
 
  public:
   TileRaster(const RasterShared<K>& sh, const typename FP::Uniforms& fu, FrameStats& st)
-      : sh_(sh), fu_(fu), out_(st), ctx_(make_ctx(sh)) {
+      : sh_(sh), fu_(fu), out_(st), ctx_(make_ctx(sh)), pitch_(sh.pitch) {
 #if CGP_RASTER_AVX512
     if constexpr (kPixelLanes) pixels_ = sh.pixel_lanes && FP::pixel_lanes(fu);
 #endif
@@ -463,25 +464,25 @@ class TileRaster {
   /// The largest depth stored in the 16x16 block at (bx, by), inside the framebuffer (NaN, which
   /// no test passes, ignored).
   float stored_depth_max(int bx, int by) const {
-    const float* row = sh_.depth + static_cast<size_t>(by) * sh_.W + bx;
+    const float* row = sh_.depth + at(bx, by);
     alignas(64) float m[16];
 #if CGP_RASTER_AVX512
     // max_ps(v, m) is v > m ? v : m: a NaN v leaves m.
     __m512 a = _mm512_set1_ps(-std::numeric_limits<float>::infinity()), b = a;
-    for (int j = 0; j < 16; j += 2, row += 2 * sh_.W) {
+    for (int j = 0; j < 16; j += 2, row += 2 * pitch_) {
       a = _mm512_maskz_max_ps(kAll, _mm512_loadu_ps(row), a);
-      b = _mm512_maskz_max_ps(kAll, _mm512_loadu_ps(row + sh_.W), b);
+      b = _mm512_maskz_max_ps(kAll, _mm512_loadu_ps(row + pitch_), b);
     }
     _mm512_store_ps(m, _mm512_maskz_max_ps(kAll, a, b));
 #elif defined(__SSE2__)
     __m128 a[4];
     for (auto& v : a) v = _mm_set1_ps(-std::numeric_limits<float>::infinity());
-    for (int j = 0; j < 16; ++j, row += sh_.W)
+    for (int j = 0; j < 16; ++j, row += pitch_)
       for (int i = 0; i < 4; ++i) a[i] = _mm_max_ps(_mm_loadu_ps(row + 4 * i), a[i]);
     for (int i = 0; i < 4; ++i) _mm_store_ps(m + 4 * i, a[i]);
 #else
     std::fill_n(m, 16, -std::numeric_limits<float>::infinity());
-    for (int j = 0; j < 16; ++j, row += sh_.W)
+    for (int j = 0; j < 16; ++j, row += pitch_)
       for (int i = 0; i < 16; ++i) m[i] = row[i] > m[i] ? row[i] : m[i];
 #endif
     float r = m[0];
@@ -695,10 +696,10 @@ class TileRaster {
   template <class Cmp>
   unsigned depth_block(int x, int y, unsigned qmask, const float* z, Cmp cmp) {
     unsigned pass = 0;
-    float* base = sh_.depth + static_cast<size_t>(y) * sh_.W + x;
+    float* base = sh_.depth + at(x, y);
     for (int i = 0; i < 16; ++i) {
       if (!((qmask >> i) & 1u)) continue;
-      float* d = base + static_cast<size_t>(lane_dy(i)) * sh_.W + lane_dx(i);
+      float* d = base + static_cast<size_t>(lane_dy(i)) * pitch_ + lane_dx(i);
       if (cmp(z[i], *d)) {
         pass |= 1u << i;
         if (sh_.depth_write) *d = z[i];
@@ -717,8 +718,8 @@ class TileRaster {
     alignas(64) float zr[16];
     const __m512i perm = _mm512_setr_epi32(0, 1, 4, 5, 2, 3, 6, 7, 8, 9, 12, 13, 10, 11, 14, 15);
     _mm512_store_ps(zr, _mm512_maskz_permutexvar_ps(kAll, perm, _mm512_load_ps(zq)));
-    float* row = sh_.depth + static_cast<size_t>(y) * sh_.W + x;
-    const size_t W = static_cast<size_t>(sh_.W);
+    float* row = sh_.depth + at(x, y);
+    const size_t W = static_cast<size_t>(pitch_);
     const bool write = sh_.depth_write;
     unsigned pass = 0;
     for (int j = 0; j < 4; ++j, row += W) {  // no branch on the row's mask: an empty one touches nothing
@@ -904,8 +905,8 @@ class TileRaster {
   /// The 16 packed lanes of the batch's block at (qx[0], qy[0]) in quad-lane order, as 4 pixel rows.
   void write_block(const Batch& bt, const uint32_t (&packed)[N]) const {
     static_assert(N >= 16);
-    uint8_t* row = sh_.rgba8 + (static_cast<size_t>(bt.qy[0]) * sh_.W + static_cast<size_t>(bt.qx[0])) * 4;
-    const size_t pitch = static_cast<size_t>(sh_.W) * 4;
+    uint8_t* row = sh_.rgba8 + at(bt.qx[0], bt.qy[0]) * 4;
+    const size_t pitch = static_cast<size_t>(pitch_) * 4;
 #if CGP_RASTER_AVX512
     const __m512i perm = _mm512_setr_epi32(0, 1, 4, 5, 2, 3, 6, 7, 8, 9, 12, 13, 10, 11, 14, 15);
     const __m512i v = _mm512_maskz_permutexvar_epi32(kAll, perm, _mm512_load_si512(packed));
@@ -997,9 +998,8 @@ class TileRaster {
     pack_rgba8(col, packed);
     uint8_t* const rgba8 = sh_.rgba8;
     float* const rgba32f = sh_.rgba32f;
-    const size_t W = static_cast<size_t>(sh_.W);
     for (int i = 0; i < m; ++i) {
-      const size_t px = static_cast<size_t>(p.py[i]) * W + static_cast<size_t>(p.px[i]);
+      const size_t px = at(p.px[i], p.py[i]);
       std::memcpy(rgba8 + px * 4, &packed[i], 4);
       if (rgba32f)
         for (int k = 0; k < 4; ++k) rgba32f[px * 4 + k] = col[k][i];
@@ -1054,25 +1054,27 @@ class TileRaster {
       st_.fragments_shaded += static_cast<uint64_t>(nc);
       st_.helper_lanes += static_cast<uint64_t>(4 - nc);
       st_.fragments_passed_depth += static_cast<uint64_t>(std::popcount(bt.live[q]));
-      const size_t p0 = static_cast<size_t>(bt.qy[q]) * sh_.W + static_cast<size_t>(bt.qx[q]);
+      const size_t p0 = at(bt.qx[q], bt.qy[q]);
       if (bt.live[q] == 0xFu && !sh_.rgba32f && !kDump) {  // whole quad: two 8-byte row writes
         std::memcpy(sh_.rgba8 + p0 * 4, &packed[q * 4], 8);
-        std::memcpy(sh_.rgba8 + (p0 + sh_.W) * 4, &packed[q * 4 + 2], 8);
+        std::memcpy(sh_.rgba8 + (p0 + static_cast<size_t>(pitch_)) * 4, &packed[q * 4 + 2], 8);
         continue;
       }
       for (int l = 0; l < 4; ++l) {
         if (!((bt.live[q] >> l) & 1u)) continue;
         const int i = q * 4 + l;
-        const size_t p = p0 + static_cast<size_t>(l >> 1) * sh_.W + static_cast<size_t>(l & 1);
+        const size_t p = p0 + static_cast<size_t>(l >> 1) * static_cast<size_t>(pitch_) + static_cast<size_t>(l & 1);
         std::memcpy(sh_.rgba8 + p * 4, &packed[i], 4);
         if (sh_.rgba32f) {
           float* f = sh_.rgba32f + p * 4;
           for (int k = 0; k < 4; ++k) f[k] = col[k][i];
         }
-        if constexpr (kDump) {
+        if constexpr (kDump) {  // the dump buffers are packed: width pixels a row
+          const size_t d = static_cast<size_t>(bt.qy[q] + (l >> 1)) * static_cast<size_t>(sh_.W) +
+                           static_cast<size_t>(bt.qx[q] + (l & 1));
           for (const auto& v : sh_.dump->vars)
-            for (int k = 0; k < v.comps; ++k) v.buf->data[p * v.comps + k] = bt.soa[(v.offset + k) * N + i];
-          ctx_.write(i, p);
+            for (int k = 0; k < v.comps; ++k) v.buf->data[d * v.comps + k] = bt.soa[(v.offset + k) * N + i];
+          ctx_.write(i, d);
         }
       }
     }
@@ -1084,6 +1086,9 @@ class TileRaster {
   FrameStats& out_;
   FrameStats st_;
   Ctx ctx_;
+  const int pitch_;  // sh_.pitch
+  /// Pixel (x, y)'s index in the framebuffer's planes.
+  size_t at(int x, int y) const { return static_cast<size_t>(y) * static_cast<size_t>(pitch_) + static_cast<size_t>(x); }
   const Tri* t_ = nullptr;
   int rx0_ = 0, rx1_ = -1, ry0_ = 0, ry1_ = -1;
   bool live_any_ = false;

@@ -46,11 +46,10 @@ void io(const std::string& final_path, F&& write) {
 
 /// The colour buffer as float RGBA (rows bottom-up).
 std::vector<float> color_floats(const cgp::Framebuffer& fb) {
-  const size_t n = static_cast<size_t>(fb.width()) * fb.height() * 4;
-  if (const float* f = fb.rgba32f()) return std::vector<float>(f, f + n);
-  std::vector<float> out(n);
-  const uint8_t* c = fb.rgba8();
-  for (size_t i = 0; i < n; ++i) out[i] = static_cast<float>(c[i]) / 255.0f;
+  if (fb.rgba32f()) return fb.rgba32f_image();
+  const std::vector<uint8_t> c = fb.rgba8_image();
+  std::vector<float> out(c.size());
+  for (size_t i = 0; i < c.size(); ++i) out[i] = static_cast<float>(c[i]) / 255.0f;
   return out;
 }
 
@@ -68,12 +67,13 @@ void write_framebuffer(const std::string& path, const cgp::Framebuffer& fb, bool
   if (!image_kind(path, kind)) throw IoError("cannot write '" + path + "': the name must end in .png or .exr");
   const int w = fb.width(), h = fb.height();
   if (kind == ImageKind::Png) {
+    const std::vector<uint8_t> rgba = fb.rgba8_image();
     if (alpha) {
-      io(path, [&] { tex::write_png8(path, w, h, 4, fb.rgba8(), /*bottom_up=*/true); });
+      io(path, [&] { tex::write_png8(path, w, h, 4, rgba.data(), /*bottom_up=*/true); });
       return;
     }
     std::vector<uint8_t> rgb(static_cast<size_t>(w) * h * 3);
-    const uint8_t* c = fb.rgba8();
+    const uint8_t* c = rgba.data();
     for (size_t i = 0, n = static_cast<size_t>(w) * h; i < n; ++i) {
       rgb[3 * i] = c[4 * i];
       rgb[3 * i + 1] = c[4 * i + 1];
@@ -114,7 +114,7 @@ void write_dumps(const std::string& path, const cgp::Framebuffer& fb, const cgp:
                  const std::vector<std::string>& requested) {
   const int w = fb.width(), h = fb.height();
   const size_t pixels = static_cast<size_t>(w) * h;
-  std::vector<std::vector<float>> own;  // buffers made here (colour)
+  std::vector<std::vector<float>> own;  // buffers made here (colour, depth)
   own.reserve(requested.size());
   std::vector<tex::ExrLayer> layers;
   for (const auto& name : requested) {
@@ -123,7 +123,8 @@ void write_dumps(const std::string& path, const cgp::Framebuffer& fb, const cgp:
         throw std::invalid_argument("dump buffer '" + name + "' has the wrong size");
       layers.push_back({name, dump_channel_names(name, b->components), b->data.data()});
     } else if (name == "depth" && fb.depth()) {
-      layers.push_back({name, {"Z"}, fb.depth()});
+      own.push_back(fb.depth_image());
+      layers.push_back({name, {"Z"}, own.back().data()});
     } else if (name == "color") {
       own.push_back(color_floats(fb));
       layers.push_back({name, {"R", "G", "B", "A"}, own.back().data()});

@@ -659,8 +659,9 @@ int run_profile(const ProfileOptions& opt, int* timed_rows_out) {
       const RenderResult rr = renderer->render(pool.get());
       mr.fragments = rr.stats.fragments_shaded;
       {
-        const uint8_t* a = rr.framebuffer.rgba8();
-        const uint8_t* b = ref.framebuffer.rgba8();
+        const std::vector<uint8_t> ai = rr.framebuffer.rgba8_image(), bi = ref.framebuffer.rgba8_image();
+        const uint8_t* a = ai.data();
+        const uint8_t* b = bi.data();
         double sum = 0, sq = 0;
         int mx = 0;
         size_t differ = 0;

@@ -278,8 +278,7 @@ RenderResult Renderer::render(cgp::ThreadPool* pool) {
     if (o.dumps && r.framebuffer.depth())
       for (auto& b : r.dumps.buffers)
         if (b.name == "depth")
-          b.data.assign(r.framebuffer.depth(),
-                        r.framebuffer.depth() + static_cast<size_t>(s.width) * static_cast<size_t>(s.height));
+          b.data = r.framebuffer.depth_image();
   }
   r.explanation = explanation(s, *p.pair, p.state, r.framebuffer, p.options.lanes);
   return r;

@@ -136,8 +136,9 @@ Measurement measure_draw(const Tri& t, const RasterExpect& ex) {
 
   Measurement m;
   m.finite = true;
-  const float* col = fb.rgba32f();
-  const float* dep = fb.depth();
+  const std::vector<float> coli = fb.rgba32f_image(), depi = fb.depth_image();
+  const float* col = coli.data();
+  const float* dep = depi.data();
   const size_t npx = static_cast<size_t>(kSize) * kSize;
   for (size_t i = 0; i < npx * 4; ++i)
     if (!std::isfinite(col[i])) m.finite = false;

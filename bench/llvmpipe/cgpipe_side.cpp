@@ -212,7 +212,7 @@ CgpipeRenderer::CgpipeRenderer(const BenchScene& b, int threads) : impl_(std::ma
 CgpipeRenderer::~CgpipeRenderer() = default;
 void CgpipeRenderer::draw_frame(cgp::FrameStats* stats) { impl_->frame(stats); }
 void CgpipeRenderer::draw_coverage() { impl_->coverage(); }
-const uint8_t* CgpipeRenderer::rgba8() const { return std::as_const(impl_->fb).rgba8(); }  // a read: tiles stay clean
+std::vector<uint8_t> CgpipeRenderer::rgba8() const { return impl_->fb.rgba8_image(); }  // a read: tiles stay clean
 std::array<uint8_t, 4> CgpipeRenderer::clear_rgba8() const {
   cgp::Framebuffer probe(1, 1);
   probe.clear(impl_->clear, 1.0f);

@@ -35,7 +35,8 @@ class CgpipeRenderer {
   void draw_frame(cgp::FrameStats* stats = nullptr);
   /// Coverage only: clear to black, draw the same vertex program with a flat white fragment program.
   void draw_coverage();
-  const uint8_t* rgba8() const;
+  /// The colour buffer, packed (width * height * 4 bytes, rows bottom-up).
+  std::vector<uint8_t> rgba8() const;
   /// The clear colour as this framebuffer stores it (RGBA8).
   std::array<uint8_t, 4> clear_rgba8() const;
 

@@ -121,7 +121,7 @@ json run(const Options& o) {
         std::vector<std::vector<double>> ms(r.size());
         std::vector<std::vector<double>> per_cpu(o.per_cpu_base ? aff.cpus.size() : 0);
         const size_t bytes = static_cast<size_t>(size) * size * 4;
-        const uint64_t h0 = image_hash(r[0]->rgba8(), bytes);
+        const uint64_t h0 = image_hash(r[0]->rgba8().data(), bytes);
         bool pinned_identical = true;
         for (int f = 0; f < o.frames; ++f) {
           for (size_t c = 0; c < per_cpu.size(); ++c) {  // r[0] draws inline: all of it on that CPU
@@ -130,7 +130,7 @@ json run(const Options& o) {
             const auto t0 = Clock::now();
             r[0]->draw_frame();
             per_cpu[c].push_back(lpbench::ms_since(t0));
-            pinned_identical = pinned_identical && image_hash(r[0]->rgba8(), bytes) == h0;
+            pinned_identical = pinned_identical && image_hash(r[0]->rgba8().data(), bytes) == h0;
           }
           if (!per_cpu.empty()) aff.restore();  // before the pools' frames: the caller is one of their threads
           for (size_t k = 0; k < r.size(); ++k) {
@@ -158,7 +158,7 @@ json run(const Options& o) {
                       {"ms", {{"median", s.median}, {"min", s.min}, {"max", s.max}, {"p25", s.p25}, {"p75", s.p75}}},
                       {"fragments", stats.fragments_shaded},
                       {"speedup", base / s.median},
-                      {"identical", image_hash(r[k]->rgba8(), bytes) == h0 && (k > 0 || pinned_identical)}};
+                      {"identical", image_hash(r[k]->rgba8().data(), bytes) == h0 && (k > 0 || pinned_identical)}};
           if (!per_cpu.empty()) {
             row["speedup_balanced"] = average_cpu / s.median;
             if (k == 0) row["one_thread_per_cpu"] = cpus, row["average_cpu_ms"] = average_cpu;

@@ -202,7 +202,7 @@ int run_child(const Options& o) {
         if (cg) {
           r["cg_ms"] = to_json(summarize(tc));
           r["cg_samples"] = tc;
-          std::vector<uint8_t> cg_img(cg->rgba8(), cg->rgba8() + bytes);
+          const std::vector<uint8_t> cg_img = cg->rgba8();
           cgp::FrameStats st;
           t0 = Clock::now();
           cg->draw_frame(&st);
@@ -219,7 +219,7 @@ int run_child(const Options& o) {
                            {"tiles_partial", st.tiles_partial},
                            {"tiles_full", st.tiles_full}};
           cg->draw_coverage();
-          std::vector<uint8_t> cg_cov_img(cg->rgba8(), cg->rgba8() + bytes);
+          const std::vector<uint8_t> cg_cov_img = cg->rgba8();
           const auto cg_cov = lpbench::coverage_mask(cg_cov_img.data(), size, size);
           const auto clear = cg->clear_rgba8();
           r["cg_clear_rgba8"] = {clear[0], clear[1], clear[2], clear[3]};

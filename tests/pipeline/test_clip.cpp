@@ -44,7 +44,7 @@ TEST(Clipping, GroundPlaneReachingBehindTheEye) {
       if (!clear_cut) continue;
       ASSERT_EQ(px(fb, x, y)[3] == 255, hit) << x << "," << y;
       if (hit && ny < -0.1) {
-        const float* c = fb.rgba32f() + (y * W + x) * 4;
+        const float* c = fb.rgba32f() + (y * fb.pitch() + x) * 4;
         const double ex = -nx / ny, ez = 1.0 / ny;
         // Tolerance: float rounding, plus moving the geometry by two 1/256-pixel snapping steps
         // (d/dnx, d/dny of the analytic values times the NDC size of two sub-pixel steps).
@@ -73,7 +73,7 @@ TEST(Clipping, HugeTrianglesCoverTheViewportWithCorrectVaryings) {
     EXPECT_EQ(st.fragments_passed_depth, static_cast<uint64_t>(W * H)) << scale;
     for (int y = 0; y < H; y += 7)
       for (int x = 0; x < W; x += 11) {
-        const float* c = fb.rgba32f() + (y * W + x) * 4;
+        const float* c = fb.rgba32f() + (y * fb.pitch() + x) * 4;
         ASSERT_NEAR(c[0], 2.0 * (x + 0.5) / W - 1.0, 1e-4) << scale << " " << x << "," << y;
         ASSERT_NEAR(c[1], 2.0 * (y + 0.5) / H - 1.0, 1e-4) << scale << " " << x << "," << y;
       }
@@ -111,10 +111,12 @@ TEST(Clipping, WNearZeroAndAtZeroNeverBreaks) {
       testprog::vtx(1e-38f, 0, 0, 1e-38f, a),  testprog::vtx(-1, 1, 0, 1, a),  testprog::vtx(-1, -1, 0, -1e-30f, a)};
   const auto s = draw<testprog::InterpFP>(fb, RasterState{}, v);
   EXPECT_EQ(s.triangles_in, 4u);
-  for (int i = 0; i < 64 * 64 * 4; ++i) ASSERT_TRUE(std::isfinite(fb.rgba32f()[i])) << i;
+  const std::vector<float> f = fb.rgba32f_image();
+  const std::vector<uint8_t> c = fb.rgba8_image();
+  for (int i = 0; i < 64 * 64 * 4; ++i) ASSERT_TRUE(std::isfinite(f[i])) << i;
   for (int i = 0; i < 64 * 64; ++i) {
-    if (fb.rgba8()[i * 4 + 3]) {
-      ASSERT_EQ(fb.rgba32f()[i * 4], 0.5f) << i;
+    if (c[i * 4 + 3]) {
+      ASSERT_EQ(f[i * 4], 0.5f) << i;
     }
   }
   EXPECT_GT(s.fragments_passed_depth, 0u);
@@ -141,8 +143,9 @@ TEST(Clipping, RandomTrianglesStayInsideTheirAttributeRange) {
     const auto s = draw<testprog::InterpFP>(fb, RasterState{}, v, {}, {}, lanes);
     EXPECT_EQ(s.triangles_in, 3000u);
     EXPECT_GT(s.triangles_clipped, 0u);
+    const std::vector<float> f = fb.rgba32f_image();
     for (int i = 0; i < W * H * 4; ++i) {
-      const float c = fb.rgba32f()[i];
+      const float c = f[i];
       ASSERT_TRUE(std::isfinite(c)) << i;
       ASSERT_GE(c, -1e-3f) << i;
       ASSERT_LE(c, 1.0f + 1e-3f) << i;

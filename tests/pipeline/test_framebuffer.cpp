@@ -37,12 +37,12 @@ TEST(Framebuffer, ClearRoundsToNearestAndHashSeesChanges) {
   ASSERT_NE(fb.depth(), nullptr);
   ASSERT_NE(fb.rgba32f(), nullptr);
   fb.clear({0.1f, 0.3f, 0.6f, 0.0f}, 0.25f);
-  const uint8_t* p = fb.rgba8() + (3 * 8 + 5) * 4;
+  const uint8_t* p = fb.rgba8() + (3 * fb.pitch() + 5) * 4;
   EXPECT_EQ(p[0], 26);
   EXPECT_EQ(p[1], 77);
   EXPECT_EQ(p[2], 153);
   EXPECT_EQ(p[3], 0);
-  EXPECT_EQ(fb.depth()[17], 0.25f);
+  EXPECT_EQ(fb.depth()[2 * fb.pitch() + 1], 0.25f);
   EXPECT_EQ(fb.rgba32f()[2], 0.6f);
   fb.clear({2.0f, -1.0f, std::nanf(""), 0.5f}, 3.0f);
   EXPECT_EQ(fb.rgba8()[0], 255);
@@ -60,6 +60,46 @@ TEST(Framebuffer, ClearRoundsToNearestAndHashSeesChanges) {
   EXPECT_EQ(nodepth.rgba32f(), nullptr);
 }
 
+// Rows an odd number of cache lines apart (pitch_for), and the packed copies row by row.
+TEST(Framebuffer, PitchIsAnOddNumberOfCacheLinesAndImagesArePacked) {
+  EXPECT_EQ(cgp::Framebuffer::pitch_for(1024), 1040);
+  EXPECT_EQ(cgp::Framebuffer::pitch_for(2048), 2064);
+  EXPECT_EQ(cgp::Framebuffer::pitch_for(1000), 1008);
+  EXPECT_EQ(cgp::Framebuffer::pitch_for(1), 16);
+  EXPECT_EQ(cgp::Framebuffer::pitch_for(17), 48);
+  for (int w = 1; w <= 4200; ++w) {
+    const int p = cgp::Framebuffer::pitch_for(w);
+    ASSERT_GE(p, w);
+    ASSERT_LT(p, w + 32);
+    ASSERT_EQ(p % 16, 0);
+    ASSERT_EQ((p / 16) % 2, 1) << w;  // 64-byte lines of RGBA8 or float depth
+  }
+  const int W = 70, H = 3;
+  cgp::Framebuffer fb(W, H, {.depth = true, .float_color = true});
+  EXPECT_EQ(fb.pitch(), 80);
+  fb.clear({0, 0, 0, 0}, 1.0f);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const size_t i = static_cast<size_t>(y) * fb.pitch() + x;
+      fb.rgba8()[4 * i] = static_cast<uint8_t>(x + 3 * y);
+      fb.depth()[i] = static_cast<float>(x * 100 + y);
+      fb.rgba32f()[4 * i + 1] = static_cast<float>(y);
+    }
+  const std::vector<uint8_t> c = fb.rgba8_image();
+  const std::vector<float> z = fb.depth_image(), f = fb.rgba32f_image();
+  ASSERT_EQ(c.size(), static_cast<size_t>(4 * W * H));
+  ASSERT_EQ(z.size(), static_cast<size_t>(W * H));
+  ASSERT_EQ(f.size(), static_cast<size_t>(4 * W * H));
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const size_t i = static_cast<size_t>(y) * W + x;
+      EXPECT_EQ(c[4 * i], static_cast<uint8_t>(x + 3 * y));
+      EXPECT_EQ(z[i], static_cast<float>(x * 100 + y));
+      EXPECT_EQ(f[4 * i + 1], static_cast<float>(y));
+    }
+  EXPECT_TRUE(cgp::Framebuffer(8, 8).depth_image().empty());
+}
+
 // A clear is recorded and written by the next draw's tile jobs (every tile, the ones no triangle
 // touches too) or by the first access: the result must equal a clear written at once.
 TEST(Framebuffer, RecordedClearEqualsAClearWrittenAtOnce) {
@@ -67,9 +107,10 @@ TEST(Framebuffer, RecordedClearEqualsAClearWrittenAtOnce) {
   // 200 x 150: 4 x 3 tiles, the last column and row partial.
   const int W = 200, H = 150;
   cgp::Framebuffer fresh(W, H, {.depth = true, .float_color = true});  // a new one reads as cleared to 0, depth 1
-  EXPECT_EQ(fresh.rgba8()[4 * (W * H - 1) + 3], 0);
-  EXPECT_EQ(fresh.depth()[W * H - 1], 1.0f);
-  EXPECT_EQ(fresh.rgba32f()[4 * (W * H - 1)], 0.0f);
+  const size_t last = static_cast<size_t>(H - 1) * fresh.pitch() + (W - 1);
+  EXPECT_EQ(fresh.rgba8()[4 * last + 3], 0);
+  EXPECT_EQ(fresh.depth()[last], 1.0f);
+  EXPECT_EQ(fresh.rgba32f()[4 * last], 0.0f);
 
   cgp::RasterState st;
   st.depth_test = true;
@@ -89,22 +130,22 @@ TEST(Framebuffer, RecordedClearEqualsAClearWrittenAtOnce) {
   const cgp::Framebuffer ref = render(true, 0, 1);
   EXPECT_EQ(testutil::px(ref, 0, 0)[0], 64);
   EXPECT_EQ(testutil::px(ref, W - 1, H - 1)[2], 191);
-  EXPECT_EQ(ref.depth()[(H - 1) * W + (W - 1)], 0.5f);
+  EXPECT_EQ(ref.depth()[(H - 1) * ref.pitch() + (W - 1)], 0.5f);
   EXPECT_EQ(testutil::px(ref, 90, 80)[0], 255);  // the triangle
-  EXPECT_EQ(ref.depth()[80 * W + 90], 0.25f);
+  EXPECT_EQ(ref.depth()[80 * ref.pitch() + 90], 0.25f);
   for (int threads : {0, 2, 3})
     for (int draws : {0, 1, 2}) {
       const cgp::Framebuffer fb = render(false, threads, draws);
       const cgp::Framebuffer want = draws ? ref : render(true, 0, 0);
       EXPECT_EQ(fb.hash(), want.hash()) << threads << " threads, " << draws << " draws";
-      EXPECT_EQ(std::memcmp(fb.rgba32f(), want.rgba32f(), sizeof(float) * 4 * W * H), 0);
+      EXPECT_EQ(fb.rgba32f_image(), want.rgba32f_image());
     }
   // A copy of a framebuffer with a recorded clear holds the cleared values.
   cgp::Framebuffer a(W, H, {.depth = true});
   a.clear({1.0f, 0.0f, 0.0f, 1.0f}, 0.0f);
   const cgp::Framebuffer b = a;
   EXPECT_EQ(b.rgba8()[0], 255);
-  EXPECT_EQ(b.depth()[W * H - 1], 0.0f);
+  EXPECT_EQ(b.depth()[(H - 1) * b.pitch() + (W - 1)], 0.0f);
   EXPECT_EQ(a.hash(), b.hash());
 }
 
@@ -307,7 +348,7 @@ TEST(Framebuffer, RepeatedClearKeepsOnlyTilesThatStillHoldIt) {
       (void)draw(fresh, frames[k], nullptr);
       const cgp::Framebuffer& read = fb;  // const reads: the tiles stay clean
       EXPECT_EQ(read.hash(), fresh.hash()) << threads << " threads, frame " << k;
-      EXPECT_EQ(std::memcmp(read.rgba32f(), std::as_const(fresh).rgba32f(), sizeof(float) * 4 * W * H), 0) << k;
+      EXPECT_EQ(read.rgba32f_image(), fresh.rgba32f_image()) << k;
       if (frames[k].tri) {  // a frame without a draw leaves the clear pending (written on the read)
         EXPECT_EQ(s.clear_tiles_written, want_written[k]) << threads << " threads, frame " << k;
         EXPECT_EQ(s.clear_tiles_written + s.clear_tiles_kept, static_cast<uint64_t>(kTiles)) << k;

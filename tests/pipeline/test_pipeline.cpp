@@ -51,7 +51,7 @@ TEST(Interpolation, PerspectiveCorrectMatchesRayPlaneIntersection) {
   int checked = 0, differs_from_affine = 0;
   for (int y = 0; y < H; y += 3)
     for (int x = 0; x < W; x += 3) {
-      if (fb.rgba8()[(y * W + x) * 4 + 3] == 0) continue;
+      if (fb.rgba8()[(y * fb.pitch() + x) * 4 + 3] == 0) continue;
       // Ray from the eye through the pixel centre: d = (ndc_x, ndc_y, -1).
       const double d[3] = {2.0 * (x + 0.5) / W - 1.0, 2.0 * (y + 0.5) / H - 1.0, -1.0};
       const double t = dot(nrm, P[0]) / dot(nrm, d);
@@ -63,7 +63,7 @@ TEST(Interpolation, PerspectiveCorrectMatchesRayPlaneIntersection) {
       const double l1 = dot(c1, nrm) / dot(nrm, nrm), l2 = dot(c2, nrm) / dot(nrm, nrm), l0 = 1.0 - l1 - l2;
       for (int c = 0; c < 4; ++c) {
         const double expect = l0 * attr[0][c] + l1 * attr[1][c] + l2 * attr[2][c];
-        const float got = fb.rgba32f()[(y * W + x) * 4 + c];
+        const float got = fb.rgba32f()[(y * fb.pitch() + x) * 4 + c];
         ASSERT_NEAR(got, expect, 1e-5 * std::fabs(expect)) << x << "," << y << " c" << c;
       }
       // Affine (screen-space) interpolation would be wrong by far more than the tolerance.
@@ -76,7 +76,7 @@ TEST(Interpolation, PerspectiveCorrectMatchesRayPlaneIntersection) {
         b[0] = 1.0 - b[1] - b[2];
       }
       const double affine = b[0] * attr[0][0] + b[1] * attr[1][0] + b[2] * attr[2][0];
-      differs_from_affine += std::fabs(affine - fb.rgba32f()[(y * W + x) * 4]) > 1e-2;
+      differs_from_affine += std::fabs(affine - fb.rgba32f()[(y * fb.pitch() + x) * 4]) > 1e-2;
       ++checked;
     }
   EXPECT_GT(checked, 1500);
@@ -120,7 +120,7 @@ Result render(int threads, LaneMode lanes, int W = 300, int H = 220) {
   for (int i = 0; i < 4; ++i)  // several draws sharing the framebuffer
     cgp::Pipeline<testprog::PassVP, testprog::FancyFP>::draw(
         fb, st, std::span<const Vertex>(v).subspan(i * 300, 300), {}, {}, {2.5f + i}, o);
-  Result r{fb.hash(), std::vector<float>(fb.rgba32f(), fb.rgba32f() + W * H * 4), s};
+  Result r{fb.hash(), fb.rgba32f_image(), s};
   return r;
 }
 
@@ -155,7 +155,7 @@ TEST(Determinism, AVertexArrayTransformedOverThePoolGivesTheSameBits) {
     cgp::FrameStats s;
     cgp::DrawOptions o{threads ? &pool : nullptr, LaneMode::Simd, &s, nullptr};
     cgp::Pipeline<testprog::PassVP, testprog::FancyFP>::draw(fb, st, v, {}, {}, {0.5f}, o);
-    return Result{fb.hash(), std::vector<float>(fb.rgba32f(), fb.rgba32f() + 200 * 160 * 4), s};
+    return Result{fb.hash(), fb.rgba32f_image(), s};
   };
   const Result ref = draw(0);
   EXPECT_EQ(ref.stats.triangles_in, static_cast<uint64_t>(tris));
@@ -224,8 +224,8 @@ TEST(Determinism, ASetupOverThePoolGivesTheSameBitsAsTheCallers) {
     cgp::FrameStats s;
     cgp::DrawOptions o{threads ? &pool : nullptr, LaneMode::Simd, &s, nullptr};
     cgp::Pipeline<testprog::PassVP, testprog::FancyFP>::draw(fb, st, v, idx, {}, {0.5f}, o);
-    return Out{Result{fb.hash(), std::vector<float>(fb.rgba32f(), fb.rgba32f() + W * H * 4), s},
-               std::vector<float>(fb.depth(), fb.depth() + W * H)};
+    return Out{Result{fb.hash(), fb.rgba32f_image(), s},
+               fb.depth_image()};
   };
   const Out ref = draw(0);
   const cgp::FrameStats& a = ref.r.stats;
@@ -269,7 +269,7 @@ TEST(Determinism, ADrawAfterALargerDrawEqualsTheSameDrawOnAFreshThread) {
     cgp::FrameStats s;
     cgp::DrawOptions o{threads ? &pool : nullptr, LaneMode::Simd, &s, nullptr};
     cgp::Pipeline<testprog::PassVP, testprog::FancyFP>::draw(fb, st, v, {}, {}, {1.5f}, o);
-    return Result{fb.hash(), std::vector<float>(fb.rgba32f(), fb.rgba32f() + 70 * 50 * 4), s};
+    return Result{fb.hash(), fb.rgba32f_image(), s};
   };
   for (int threads : {0, 2}) {
     Result fresh;
@@ -398,14 +398,16 @@ TEST(Dumps, VaryingsAndRecordsForWrittenPixelsOnly) {
     EXPECT_EQ(d.buffers[1].components, 4);
     EXPECT_EQ(d.buffers[2].name, "depth");
     int written = 0;
+    const std::vector<uint8_t> c8 = fb.rgba8_image();
+    const std::vector<float> c32 = fb.rgba32f_image(), z = fb.depth_image();
     for (int p = 0; p < W * H; ++p) {
-      const bool w = fb.rgba8()[p * 4 + 3] != 0;
+      const bool w = c8[p * 4 + 3] != 0;
       written += w;
       for (int c = 0; c < 4; ++c)
-        ASSERT_EQ(d.buffers[1].data[p * 4 + c], w ? fb.rgba32f()[p * 4 + c] : 0.0f) << p;
+        ASSERT_EQ(d.buffers[1].data[p * 4 + c], w ? c32[p * 4 + c] : 0.0f) << p;
       for (int c = 0; c < 2; ++c)
-        ASSERT_EQ(d.buffers[0].data[p * 2 + c], w ? 2.0f * fb.rgba32f()[p * 4 + c] : 0.0f) << p;
-      ASSERT_EQ(d.buffers[2].data[p], fb.depth()[p]);
+        ASSERT_EQ(d.buffers[0].data[p * 2 + c], w ? 2.0f * c32[p * 4 + c] : 0.0f) << p;
+      ASSERT_EQ(d.buffers[2].data[p], z[p]);
     }
     EXPECT_EQ(static_cast<uint64_t>(written), s1.fragments_passed_depth);
     EXPECT_GT(written, 1000);

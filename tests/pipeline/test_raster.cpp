@@ -153,7 +153,7 @@ TEST(Degenerate, ZeroAreaAndSubPixelTriangles) {
   EXPECT_EQ(s.fragments_passed_depth, 1u);
   EXPECT_EQ(count_lit(fb), 1);
   EXPECT_TRUE(lit(fb, 10, 10));
-  EXPECT_EQ(fb.rgba32f()[(10 * 64 + 10) * 4], 0.25f);
+  EXPECT_EQ(fb.rgba32f()[(10 * fb.pitch() + 10) * 4], 0.25f);
   EXPECT_EQ(s.helper_lanes, 3u);
 }
 
@@ -379,8 +379,8 @@ TEST(Depth, NearerWinsInEitherOrder) {
     if (!near_first) draw<testprog::FlatFP>(fb, st, square(fb, -0.5f), {}, red);
     EXPECT_EQ(px(fb, 30, 30)[0], 255);
     EXPECT_EQ(px(fb, 30, 30)[1], 0);
-    EXPECT_EQ(fb.depth()[30 * 64 + 30], 0.25f);  // window z = 0.5 * z_ndc + 0.5
-    EXPECT_EQ(fb.depth()[1 * 64 + 1], 1.0f);
+    EXPECT_EQ(fb.depth()[30 * fb.pitch() + 30], 0.25f);  // window z = 0.5 * z_ndc + 0.5
+    EXPECT_EQ(fb.depth()[1 * fb.pitch() + 1], 1.0f);
   }
 }
 
@@ -403,7 +403,7 @@ TEST(Depth, EveryCompareFuncAndWriteMask) {
         const float zw = 0.5f * zb + 0.5f;
         const bool pass = compare(f, zw, 0.5f);
         EXPECT_EQ(px(fb, 30, 30)[1] == 255, pass) << int(f) << " " << zb;
-        EXPECT_EQ(fb.depth()[30 * 64 + 30], pass && write ? zw : 0.5f) << int(f) << " " << zb;
+        EXPECT_EQ(fb.depth()[30 * fb.pitch() + 30], pass && write ? zw : 0.5f) << int(f) << " " << zb;
         EXPECT_EQ(s.fragments_passed_depth, pass ? 56u * 56u : 0u);
       }
 }
@@ -428,7 +428,7 @@ TEST(Depth, BlocksCrossingTheRightEdgeTouchOnlyCoveredPixels) {
       for (int x = 0; x < W; ++x) {
         const bool in = x + 0.5 > x0;
         covered += in;
-        EXPECT_EQ(fb.depth()[y * W + x], in ? 0.5f : 1.0f) << W << ": " << x << "," << y;
+        EXPECT_EQ(fb.depth()[y * fb.pitch() + x], in ? 0.5f : 1.0f) << W << ": " << x << "," << y;
         EXPECT_EQ(lit(fb, x, y), in) << W << ": " << x << "," << y;
       }
     EXPECT_EQ(s.fragments_passed_depth, static_cast<uint64_t>(covered));
@@ -446,7 +446,7 @@ TEST(Depth, InterpolatedLinearlyInWindowSpaceAndIgnoredWithoutBuffer) {
   for (int x : {3, 20, 40}) {
     const int y = 5;
     // Screen-space barycentrics of the pixel centre: window z = 0 + (x+0.5)/64 * 1.
-    EXPECT_NEAR(fb.depth()[y * 64 + x], (x + 0.5) / 64.0, 1e-6) << x;
+    EXPECT_NEAR(fb.depth()[y * fb.pitch() + x], (x + 0.5) / 64.0, 1e-6) << x;
   }
   cgp::Framebuffer nodepth(64, 64);
   st.depth_func = CompareFunc::Never;  // no depth buffer: the test is off (GL)
@@ -522,9 +522,8 @@ TEST(DepthBounds, SkipBlocksOnlyWhereEveryPixelFails) {
         }
         SCOPED_TRACE(::testing::Message() << "func " << static_cast<int>(func) << " write " << write
                                           << (lanes == cgp::LaneMode::Simd ? " simd" : " scalar"));
-        const size_t n = 100 * 75;
-        EXPECT_EQ(std::memcmp(on.rgba8(), off.rgba8(), 4 * n), 0);
-        EXPECT_EQ(std::memcmp(on.depth(), off.depth(), n * sizeof(float)), 0);
+        EXPECT_EQ(on.rgba8_image(), off.rgba8_image());
+        EXPECT_EQ(on.depth_image(), off.depth_image());
         EXPECT_EQ(s_on.fragments_passed_depth, s_off.fragments_passed_depth);
         EXPECT_EQ(s_off.blocks16_hidden, 0u);
         EXPECT_EQ(s_on.blocks16_hidden + s_on.blocks16_partial + s_on.blocks16_full,
@@ -608,9 +607,8 @@ TEST(NarrowEdges, SameImageAndCountsAsSixtyFourBitEdges) {
       }
       SCOPED_TRACE(::testing::Message() << "depth " << depth_test
                                         << (lanes == cgp::LaneMode::Simd ? " simd" : " scalar"));
-      const size_t n = 320 * 240;
-      EXPECT_EQ(std::memcmp(on.rgba8(), off.rgba8(), 4 * n), 0);
-      EXPECT_EQ(std::memcmp(on.depth(), off.depth(), n * sizeof(float)), 0);
+      EXPECT_EQ(on.rgba8_image(), off.rgba8_image());
+      EXPECT_EQ(on.depth_image(), off.depth_image());
       EXPECT_EQ(s_on.fragments_shaded, s_off.fragments_shaded);
       EXPECT_EQ(s_on.fragments_passed_depth, s_off.fragments_passed_depth);
       EXPECT_EQ(s_on.blocks4_empty, s_off.blocks4_empty);

@@ -38,7 +38,7 @@ cgp::FrameStats draw(cgp::Framebuffer& fb, const cgp::RasterState& st, const std
 }
 
 inline const uint8_t* px(const cgp::Framebuffer& fb, int x, int y) {
-  return fb.rgba8() + (static_cast<size_t>(y) * fb.width() + x) * 4;
+  return fb.rgba8() + (static_cast<size_t>(y) * fb.pitch() + x) * 4;
 }
 inline bool lit(const cgp::Framebuffer& fb, int x, int y) { return px(fb, x, y)[0] != 0; }
 inline int count_lit(const cgp::Framebuffer& fb) {

@@ -23,7 +23,7 @@ namespace {
 using RGB = std::array<int, 3>;
 
 RGB px(const cgp::Framebuffer& fb, int x, int y) {  // GL window coordinates (row 0 = bottom)
-  const uint8_t* p = fb.rgba8() + (static_cast<size_t>(y) * fb.width() + x) * 4;
+  const uint8_t* p = fb.rgba8() + (static_cast<size_t>(y) * fb.pitch() + x) * 4;
   return {p[0], p[1], p[2]};
 }
 
@@ -126,8 +126,9 @@ TEST_P(Golden, MatchesTheStoredImage) {
   const std::string path = std::string(CGPIPE_GOLDEN_DIR) + "/" + name + ".png";
   if (const char* u = std::getenv("CGPIPE_UPDATE_GOLDEN"); u && std::string(u) == "1") {
     std::vector<uint8_t> rgb(static_cast<size_t>(fb.width()) * fb.height() * 3);
+    const std::vector<uint8_t> rgba = fb.rgba8_image();
     for (size_t i = 0; i < static_cast<size_t>(fb.width()) * fb.height(); ++i)
-      for (int c = 0; c < 3; ++c) rgb[i * 3 + c] = fb.rgba8()[i * 4 + c];
+      for (int c = 0; c < 3; ++c) rgb[i * 3 + c] = rgba[i * 4 + c];
     tex::write_png8(path, fb.width(), fb.height(), 3, rgb.data(), /*bottom_up=*/true);
     GTEST_SKIP() << "wrote " << path;
   }
@@ -326,7 +327,7 @@ TEST(PixelLanes, SameBitsAndQuadCountsAsWholeQuads) {
   const RenderResult a = render(t, on), b = render(t, off);
   ASSERT_NE(a.framebuffer.rgba32f(), nullptr);
   ASSERT_NE(b.framebuffer.rgba32f(), nullptr);
-  EXPECT_EQ(std::memcmp(a.framebuffer.rgba32f(), b.framebuffer.rgba32f(), sizeof(float) * 4 * 160 * 160), 0);
+  EXPECT_EQ(a.framebuffer.rgba32f_image(), b.framebuffer.rgba32f_image());
   EXPECT_EQ(a.framebuffer.hash(), b.framebuffer.hash());
 }
 
