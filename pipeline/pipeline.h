@@ -84,9 +84,10 @@ inline constexpr size_t kHugePageBytes = size_t(2) << 20;
 void advise_huge_pages(void* p, size_t bytes) noexcept;
 
 /// Cache-line-aligned storage for the framebuffer planes and a draw's arrays. With the plane
-/// 64-byte aligned, a 64-pixel tile row owns whole cache lines (Framebuffer::pitch() is a multiple
-/// of 16 pixels), so threads rendering neighbouring tiles never write the same line (malloc's large blocks
-/// are only 16-byte aligned, which made every tile row share two lines with its neighbours).
+/// 64-byte aligned, a 64-pixel tile row owns whole cache lines (Framebuffer::pitch() is a
+/// multiple of 16 pixels), so threads rendering neighbouring tiles never write the same line
+/// (malloc's large blocks are only 16-byte aligned, which made every tile row share two lines
+/// with its neighbours).
 ///
 /// kHugePages (a draw's vertex outputs and setup arrays): blocks of 2 MiB or more are 2 MiB
 /// aligned and advised as huge pages, so that first touching the 1 GB of set-up triangles of a

@@ -1088,7 +1088,9 @@ class TileRaster {
   Ctx ctx_;
   const int pitch_;  // sh_.pitch
   /// Pixel (x, y)'s index in the framebuffer's planes.
-  size_t at(int x, int y) const { return static_cast<size_t>(y) * static_cast<size_t>(pitch_) + static_cast<size_t>(x); }
+  size_t at(int x, int y) const {
+    return static_cast<size_t>(y) * static_cast<size_t>(pitch_) + static_cast<size_t>(x);
+  }
   const Tri* t_ = nullptr;
   int rx0_ = 0, rx1_ = -1, ry0_ = 0, ry1_ = -1;
   bool live_any_ = false;
