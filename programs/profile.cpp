@@ -417,6 +417,8 @@ int frames_per_sample(double frame_ms) {
   return static_cast<int>(std::clamp(std::ceil(kMicroTargetNs / (frame_ms * 1e6)), 1.0, 50.0));
 }
 
+double all_threads_sample(std::vector<double> frames) { return timing_of(std::move(frames)).median; }
+
 std::vector<MethodSpec> parse_methods(const std::string& list) {
   std::vector<MethodSpec> out;
   for (const auto& item : split(list, ',')) {
@@ -757,9 +759,13 @@ int run_profile(const ProfileOptions& opt, int* timed_rows_out) {
           t.normalize_ns.push_back(a / (static_cast<double>(t.passes) * per_vector));
           t.normalize_ratio.push_back(a / std::max(1.0, b));
           // One thread (inline): the draw's CPU time (see thread_cpu_ns), alternating with a
-          // math:float frame for the ratio; all threads: the pipeline's wall-clock stage times.
-          // A sample is the mean of `frames_one` (`frames_all`) frames.
-          double one_ms = 0, base_ms = 0, all_ms = 0;
+          // math:float frame for the ratio; a sample is the mean of `frames_one` frames. All
+          // threads: the pipeline's wall-clock stage times, and a sample is the median of
+          // `frames_all` frames. Wall-clock time counts every frame in which another process took
+          // one of the pool's CPUs, which on a shared machine is a few frames of most samples;
+          // the median of the sample leaves them out, where the mean moved by up to 20 % between
+          // two runs (bench/README.md, 2026-12-24).
+          double one_ms = 0, base_ms = 0;
           uint64_t frags = 0;
           for (int f = 0; f < t.frames_one; ++f) {
             const cgp::FrameStats one = t.renderer->render(nullptr).stats;
@@ -770,13 +776,12 @@ int run_profile(const ProfileOptions& opt, int* timed_rows_out) {
           t.frame_ns_1.push_back(one_ms * 1e6 / static_cast<double>(std::max<uint64_t>(1, frags)));
           t.frame_ratio_1.push_back(one_ms / std::max(1e-9, base_ms));
           if (pool) {
-            frags = 0;
+            std::vector<double> all_ns;  // per fragment, one entry per frame
             for (int f = 0; f < t.frames_all; ++f) {
               const cgp::FrameStats all = t.renderer->render(pool.get()).stats;
-              all_ms += frame_ms(all);
-              frags += all.fragments_shaded;
+              all_ns.push_back(frame_ms(all) * 1e6 / static_cast<double>(std::max<uint64_t>(1, all.fragments_shaded)));
             }
-            t.frame_ns_all.push_back(all_ms * 1e6 / static_cast<double>(std::max<uint64_t>(1, frags)));
+            t.frame_ns_all.push_back(all_threads_sample(std::move(all_ns)));
           }
         }
       }
@@ -824,8 +829,9 @@ int run_profile(const ProfileOptions& opt, int* timed_rows_out) {
   j["instructions"] = counter.fd >= 0 ? "perf_event_open: instructions retired, user space"
                                       : "unavailable (" + counter.why_not + ")";
   j["frame_time"] =
-      "per fragment shaded: one thread, the CPU time of the draw (inline on the calling thread); all threads, "
-      "the vertex + setup/bin + raster/shade wall-clock stage times. Ratios: the method's one-thread frame "
+      "per fragment shaded: one thread, the CPU time of the draw (inline on the calling thread), a sample the mean "
+      "of its frames; all threads, the vertex + setup/bin + raster/shade wall-clock stage times, a sample the median "
+      "of its frames. Ratios: the method's one-thread frame "
       "(and normalization) time over math:float's, measured alternately in the same run. Once every scene has its "
       "error figures, the timing runs in rounds of one sample of every method of every scene (scenes and methods in "
       "an order rotated each round)";

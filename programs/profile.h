@@ -72,6 +72,10 @@ void profile_clear_interrupt();
 /// How many frames one timing sample averages, given one frame's time: enough for about 10 ms,
 /// 1 … 50 (50 for a time at or below 1 ns, or NaN).
 int frames_per_sample(double frame_ms);
+/// One all-threads timing sample from its frames' times: their median (the midpoint of the two
+/// middle ones for an even count; 0 for none), so that the frames in which another process held
+/// one of the pool's CPUs do not move it.
+double all_threads_sample(std::vector<double> frames);
 /// The names of the varyings a scene's fragment program normalizes through texCUBE.
 std::vector<std::string> profile_sites(const Scene& scene);
 

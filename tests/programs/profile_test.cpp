@@ -221,6 +221,20 @@ TEST(Profile, FramesPerSampleCoverAboutTenMilliseconds) {
   EXPECT_EQ(cgprog::frames_per_sample(std::nan("")), 50);
 }
 
+// An all-threads sample is the median of its frames: frames slowed by another process (a few of
+// a sample's 10 or so on a shared machine) do not move it, where they moved the mean.
+TEST(Profile, AllThreadsSampleIsTheMedianOfItsFrames) {
+  EXPECT_EQ(cgprog::all_threads_sample({}), 0.0);
+  EXPECT_EQ(cgprog::all_threads_sample({7.0}), 7.0);
+  EXPECT_EQ(cgprog::all_threads_sample({5.0, 1.0, 100.0}), 5.0);
+  EXPECT_EQ(cgprog::all_threads_sample({4.0, 1.0, 2.0, 100.0}), 3.0);  // (2 + 4) / 2
+  // Ten frames at 3.0 ns a fragment, four of them slowed to 4.5: the median stays 3.0 (their mean
+  // would be 3.6).
+  std::vector<double> frames(10, 3.0);
+  for (int i : {1, 4, 5, 8}) frames[static_cast<size_t>(i)] = 4.5;
+  EXPECT_EQ(cgprog::all_threads_sample(frames), 3.0);
+}
+
 // The report says how many frames and passes each sample took (measured, so only their range is
 // certain here).
 TEST(Profile, ReportsFramesAndPassesPerSample) {
