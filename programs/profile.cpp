@@ -762,9 +762,9 @@ int run_profile(const ProfileOptions& opt, int* timed_rows_out) {
           // math:float frame for the ratio; a sample is the mean of `frames_one` frames. All
           // threads: the pipeline's wall-clock stage times, and a sample is the median of
           // `frames_all` frames. Wall-clock time counts every frame in which another process took
-          // one of the pool's CPUs, which on a shared machine is a few frames of most samples;
-          // the median of the sample leaves them out, where the mean moved by up to 20 % between
-          // two runs (bench/README.md, 2026-12-24).
+          // one of the pool's CPUs: in one default profile on the shared 2-core machine, 41 of 285
+          // all-thread samples had a mean more than 5 % above their median (bench/README.md,
+          // 2026-12-24). The median leaves such frames out.
           double one_ms = 0, base_ms = 0;
           uint64_t frags = 0;
           for (int f = 0; f < t.frames_one; ++f) {

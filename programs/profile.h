@@ -69,7 +69,7 @@ void profile_interrupt();
 /// Whether a profile was interrupted, and clearing that (for the next run in the same process).
 bool profile_interrupted();
 void profile_clear_interrupt();
-/// How many frames one timing sample averages, given one frame's time: enough for about 10 ms,
+/// How many frames one timing sample takes, given one frame's time: enough for about 10 ms,
 /// 1 … 50 (50 for a time at or below 1 ns, or NaN).
 int frames_per_sample(double frame_ms);
 /// One all-threads timing sample from its frames' times: their median (the midpoint of the two
