@@ -861,24 +861,21 @@ CGT_INLINE void load_direction(const float* x, const float* y, const float* z, i
 /// A cube lookup without level of detail (needs_lod false: one level, or no mip selection and the
 /// same texel filter for min and mag), the normalization cube map's case. Every lane samples level
 /// 0 with the mag filter, which is what FastLanes::choose gives for lambda 0, so nothing is chosen
-/// per lane; a lane's texel offset is its face's (all faces' levels have one size), from a
-/// multiply when the faces lie at one stride, else a gather.
+/// per lane; a lane's texel offset is its face's (all faces' levels have one size), from
+/// PackedLevels::face0.
 template <int NC, bool kHw, Wrap WS, Wrap WT>
 CGT_FLATTEN void sampleCube_level0(const TextureCube& cube, const SamplerState& st, const float* x, const float* y,
                                    const float* z, int n, float* out, uint64_t& texels) {
   const PackedLevels& T = cube.packed_levels();
   const auto* tx = reinterpret_cast<const int32_t*>(cube.packed().data());
   const bool lin = filter_is_linear(st.mag_filter);
-  const int32_t off0 = T.off[0], stride = T.off[kMaxLevels] - T.off[0];
-  bool strided = true;
-  for (int f = 1; f < 6; ++f) strided = strided && T.off[f * kMaxLevels] == off0 + f * stride;
   for (int base = 0; base < n; base += kW) {
     const int m = std::min(kW, n - base);
     vf vx, vy, vz, s, t;
     vi face;
     load_direction(x, y, z, base, m, vx, vy, vz);
     fast::vselect_face(vx, vy, vz, face, s, t);
-    const SlotInfo info(T, strided ? off0 + face * stride : vgather(T.off, face * kMaxLevels), 0);
+    const SlotInfo info(T, fast::vface_offsets(T, face), 0);
     // vselect_face's s and t lie in [0, 1]: |sc|, |tc| <= |ma|, and NaN, 0 and inf/inf give 0.5.
     level0_chunk<NC, kHw, WS, WT, true>(tx, info, s, t, lin, out, n, base, m);
   }

@@ -16,6 +16,8 @@
 //   - wrapping done on the integer-valued float floor(u): REPEAT (size 2^k) as
 //     fl − size · floor(fl · 2^−k), exact and equal to the int64 (k & (size − 1)), also when the
 //     to_index clamp at ±4e18 applies (both give 0 there); CLAMP_TO_EDGE as clamp(fl, 0, size − 1);
+//     with AVX-512, where these equal integer operations on floor(u) as an int32 (int_wraps), in
+//     those instead;
 //   - byte / 255.0f is the kUnorm8 table's value (the table is that division);
 //   - the level choice is choose_levels itself, once per quad.
 // The reason, and the remedy, are in pipeline/lanes.h.
@@ -24,6 +26,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstring>
 #include <experimental/simd>
 
 #if defined(__AVX2__) || defined(__AVX512F__)
@@ -57,6 +60,26 @@ inline bool needs_lod(const SamplerState& st, int levels) {
   return filter_is_linear(st.min_filter) != filter_is_linear(st.mag_filter);
 }
 
+
+#if defined(__AVX512F__)
+static_assert(sizeof(vi) == 64 && sizeof(vf) == 64);
+/// The 16 lanes as one AVX-512 register, and back (GCC keeps these copies in registers).
+CGT_INLINE __m512i m512i(const vi& v) {
+  __m512i r;
+  std::memcpy(&r, &v, 64);
+  return r;
+}
+CGT_INLINE __m512 m512(const vf& v) {
+  __m512 r;
+  std::memcpy(&r, &v, 64);
+  return r;
+}
+CGT_INLINE vi as_vi(__m512i v) {
+  vi r;
+  std::memcpy(static_cast<void*>(&r), &v, 64);
+  return r;
+}
+#endif
 
 CGT_INLINE vf vload(const float* p) { return vf(p, stdx::element_aligned); }
 
@@ -280,14 +303,17 @@ CGT_INLINE bool vwindow_planes(const float* planes, size_t plane_size, int w, in
                                vi y1, vf (&t)[NC][4]) {
 #if defined(__AVX512F__)
   constexpr int kCols = kNarrow ? 8 : 16;
-  if (w < kCols) [[unlikely]] return false;
+  if (w < kCols || h < 4) [[unlikely]] return false;
   const __mmask16 all = 0xFFFF;
   alignas(64) int32_t o[kW], a0[kW], a1[kW], b0[kW], b1[kW];
   off.copy_to(o, stdx::vector_aligned);
   if (_mm512_cmpneq_epi32_mask(_mm512_load_si512(o), _mm512_set1_epi32(o[0])) != 0) [[unlikely]] return false;  // another face
   x0.copy_to(a0, stdx::vector_aligned), x1.copy_to(a1, stdx::vector_aligned);
   y0.copy_to(b0, stdx::vector_aligned), y1.copy_to(b1, stdx::vector_aligned);
-  const int xb = std::clamp(a0[0] - (kCols / 2 - 1), 0, w - kCols), yb = b0[0] - 1;
+  // Unlike vwindow_bilinear's, the window's rows are moved inside the level too (h >= 4), as its
+  // columns are: it then holds every lane that the window at lane 0's row minus one holds, and
+  // its rows are loaded without a check.
+  const int xb = std::clamp(a0[0] - (kCols / 2 - 1), 0, w - kCols), yb = std::clamp(b0[0] - 1, 0, h - 4);
   const __m512i vxb = _mm512_set1_epi32(xb), vyb = _mm512_set1_epi32(yb);
   const __m512i lx0 = _mm512_maskz_sub_epi32(all, _mm512_load_si512(a0), vxb);
   const __m512i lx1 = _mm512_maskz_sub_epi32(all, _mm512_load_si512(a1), vxb);
@@ -296,7 +322,8 @@ CGT_INLINE bool vwindow_planes(const float* planes, size_t plane_size, int w, in
   if (_mm512_test_epi32_mask(_mm512_or_si512(lx0, lx1), _mm512_set1_epi32(~(kCols - 1))) != 0 ||
       _mm512_test_epi32_mask(_mm512_or_si512(ly0, ly1), _mm512_set1_epi32(~3)) != 0)
     [[unlikely]] return false;
-  const auto row_ok = [&](int k) { return yb + k >= 0 && yb + k < h; };
+  const float* const row0 = planes + o[0] + xb + static_cast<ptrdiff_t>(yb) * w;  // channel 0
+  const auto row = [&](int c, int k) { return row0 + static_cast<ptrdiff_t>(c) * plane_size + k * w; };
   const auto put = [&](int c, int k, __m512 v) {
     alignas(64) float r[kW];
     _mm512_store_ps(r, v);
@@ -308,10 +335,7 @@ CGT_INLINE bool vwindow_planes(const float* planes, size_t plane_size, int w, in
     const __m512i idx[4] = {_mm512_or_si512(lx0, r0), _mm512_or_si512(lx1, r0), _mm512_or_si512(lx0, r1),
                             _mm512_or_si512(lx1, r1)};
     for (int c = 0; c < NC; ++c) {
-      const float* plane = planes + static_cast<size_t>(c) * plane_size + o[0] + xb;
-      const auto row8 = [&](int k) {
-        return row_ok(k) ? _mm256_loadu_ps(plane + static_cast<ptrdiff_t>(yb + k) * w) : _mm256_setzero_ps();
-      };
+      const auto row8 = [&](int k) { return _mm256_loadu_ps(row(c, k)); };
       const auto table = [&](int k) {  // rows k and k + 1 (masked forms: GCC 12 warns in the others)
         const __m512 lo = _mm512_maskz_insertf32x8(all, _mm512_setzero_ps(), row8(k), 0);
         return _mm512_maskz_insertf32x8(all, lo, row8(k + 1), 1);
@@ -330,10 +354,8 @@ CGT_INLINE bool vwindow_planes(const float* planes, size_t plane_size, int w, in
     const __mmask16 hi0 = _mm512_test_epi32_mask(ly0, two), hi1 = _mm512_test_epi32_mask(ly1, two);
     const __mmask16 hi[4] = {hi0, hi0, hi1, hi1};
     for (int c = 0; c < NC; ++c) {
-      const float* plane = planes + static_cast<size_t>(c) * plane_size + o[0] + xb;
       __m512 R[4];
-      for (int k = 0; k < 4; ++k)
-        R[k] = row_ok(k) ? _mm512_loadu_ps(plane + static_cast<ptrdiff_t>(yb + k) * w) : _mm512_setzero_ps();
+      for (int k = 0; k < 4; ++k) R[k] = _mm512_loadu_ps(row(c, k));
       for (int k = 0; k < 4; ++k)
         put(c, k, _mm512_mask_blend_ps(hi[k], _mm512_maskz_permutex2var_ps(all, R[0], idx[k], R[1]),
                                        _mm512_maskz_permutex2var_ps(all, R[2], idx[k], R[3])));
@@ -422,6 +444,60 @@ struct SlotInfo {
   }
 };
 
+/// Each lane's face's level-0 offset in a cube's packed() texels (face 0 … 5): one permute of
+/// PackedLevels::face0 with AVX-512, a gather otherwise.
+CGT_INLINE vi vface_offsets(const PackedLevels& T, vi face) {
+#if defined(__AVX512F__)
+  return as_vi(_mm512_maskz_permutexvar_epi32(0xFFFF, m512i(face), _mm512_load_si512(T.face0)));
+#else
+  return vgather(T.face0, face);
+#endif
+}
+
+/// The texel indices of a bilinear footprint (x0, x1 of u, y0, y1 of v: u = s * w - 0.5 and v =
+/// t * h - 0.5) with AVX-512, floored straight to integers (one rounding conversion) and wrapped as
+/// integers, so that the loads' addresses need not wait for the float floor; the same indices as
+/// vwrap and vwrap_next on floor(u) and floor(v):
+///   - CLAMP_TO_EDGE on coordinates in [0, 1] (kInUnit): u in [-0.5, w - 0.5], clamp(floor(u),
+///     0, w - 1) and clamp(floor(u) + 1, 0, w - 1) in integers.
+///   - REPEAT (power-of-two sizes): floor(u) & (w - 1), the value of the exact float wrap, where
+///     every |floor(u)| < 2^31; false otherwise (the conversion then gives INT_MIN), and the
+///     caller wraps in float.
+/// False, with nothing written, for other wraps and without AVX-512.
+template <Wrap WS, Wrap WT, bool kInUnit, class Slot>
+CGT_INLINE bool int_wraps(vf u, vf v, const Slot& L, vi& x0, vi& y0, vi& x1, vi& y1) {
+#if defined(__AVX512F__)
+  constexpr bool kClamp = kInUnit && WS == Wrap::ClampToEdge && WT == Wrap::ClampToEdge;
+  constexpr bool kRepeat = WS == Wrap::Repeat && WT == Wrap::Repeat;
+  if constexpr (kClamp || kRepeat) {
+    const __mmask16 all = 0xFFFF;
+    constexpr int kDown = _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC;
+    const __m512i iu = _mm512_maskz_cvt_roundps_epi32(all, m512(u), kDown);
+    const __m512i iv = _mm512_maskz_cvt_roundps_epi32(all, m512(v), kDown);
+    const __m512i one = _mm512_set1_epi32(1);
+    const __m512i wm = _mm512_maskz_sub_epi32(all, m512i(L.w), one), hm = _mm512_maskz_sub_epi32(all, m512i(L.h), one);
+    const __m512i iu1 = _mm512_maskz_add_epi32(all, iu, one), iv1 = _mm512_maskz_add_epi32(all, iv, one);
+    if constexpr (kClamp) {
+      const __m512i zero = _mm512_setzero_si512();
+      const auto clamp = [&](__m512i i, __m512i hi) {
+        return _mm512_maskz_min_epi32(all, _mm512_maskz_max_epi32(all, i, zero), hi);
+      };
+      x0 = as_vi(clamp(iu, wm)), x1 = as_vi(clamp(iu1, wm));
+      y0 = as_vi(clamp(iv, hm)), y1 = as_vi(clamp(iv1, hm));
+    } else {
+      const __m512i out_of_range = _mm512_set1_epi32(INT32_MIN);
+      if ((_mm512_cmpeq_epi32_mask(iu, out_of_range) | _mm512_cmpeq_epi32_mask(iv, out_of_range)) != 0)
+        [[unlikely]] return false;
+      x0 = as_vi(_mm512_maskz_and_epi32(all, iu, wm)), x1 = as_vi(_mm512_maskz_and_epi32(all, iu1, wm));
+      y0 = as_vi(_mm512_maskz_and_epi32(all, iv, hm)), y1 = as_vi(_mm512_maskz_and_epi32(all, iv1, hm));
+    }
+    return true;
+  }
+#endif
+  (void)u, (void)v, (void)L, (void)x0, (void)y0, (void)x1, (void)y1;
+  return false;
+}
+
 /// Per-level accumulator: float values (Exact) or 8.16 fixed-point codes (Hardware).
 template <bool kHw> using FastAcc = std::conditional_t<kHw, vu, vf>;
 
@@ -438,8 +514,11 @@ CGT_INLINE void fast_pass(const int32_t* tex, const SlotInfo& L, vf s, vf t, Fas
     const vf u = s * L.fw - 0.5f, v = t * L.fh - 0.5f;
     const vf fu = vfloor(u), fv = vfloor(v);
     const vf a = u - fu, b = v - fv;
-    const vi x0 = vwrap<WS>(fu, L.fw, L.iw), y0 = vwrap<WT>(fv, L.fh, L.ih);
-    const vi x1 = vwrap_next<WS>(fu, x0, L.w, L.fw), y1 = vwrap_next<WT>(fv, y0, L.h, L.fh);
+    vi x0, y0, x1, y1;
+    if (!int_wraps<WS, WT, kInUnit>(u, v, L, x0, y0, x1, y1)) {
+      x0 = vwrap<WS>(fu, L.fw, L.iw), y0 = vwrap<WT>(fv, L.fh, L.ih);
+      x1 = vwrap_next<WS>(fu, x0, L.w, L.fw), y1 = vwrap_next<WT>(fv, y0, L.h, L.fh);
+    }
     vf w00 = 0.0f, w10 = 0.0f, w01 = 0.0f, w11 = 0.0f;  // Exact: the bilinear weights
     if constexpr (!kHw) w00 = (1.0f - a) * (1.0f - b), w10 = a * (1.0f - b), w01 = (1.0f - a) * b, w11 = a * b;
     bool window = true;  // whether to try a window of packed texels
@@ -587,7 +666,9 @@ CGT_INLINE void vselect_face(vf x, vf y, vf z, vi& face_index, vf& fs, vf& ft) {
   vf m = x;
   where(ys, m) = y;
   where(zs, m) = z;
-  const vf ma = stdx::abs(m);
+  // |m| is the largest of |x|, |y| and |z|, whichever axis the ties pick (a NaN lane takes the
+  // centre below, whatever ma is): two max operations that need not wait for the choice.
+  const vf ma = stdx::max(stdx::max(ax, ay), az);
   const auto neg = !(m >= 0.0f);
   vf face = 0.0f;
   where(ys, face) = 2.0f;
@@ -747,13 +828,10 @@ CGT_INLINE bool sampleCube_inline(const SamplerCube& sp, vf x, vf y, vf z, vf (&
   const int levels = cube->face(0).levels();
   if (levels == 0 || packed.empty() || needs_lod(st, std::min(levels, kMaxLevels))) [[unlikely]] return false;
   const PackedLevels& T = cube->packed_levels();
-  const int32_t off0 = T.off[0], stride = T.off[kMaxLevels] - T.off[0];
-  bool strided = true;
-  for (int f = 1; f < 6; ++f) strided = strided && T.off[f * kMaxLevels] == off0 + f * stride;
   vi face;
   vf s, t;
   vselect_face(x, y, z, face, s, t);
-  SlotInfo info(T, strided ? off0 + face * stride : vgather(T.off, face * kMaxLevels), 0);
+  SlotInfo info(T, vface_offsets(T, face), 0);
   if (!cube->unorm_planes().empty()) info.planes = cube->unorm_planes().data(), info.plane_size = packed.size();
   // vselect_face's s and t lie in [0, 1]: |sc|, |tc| <= |ma|, and NaN, 0 and inf/inf give 0.5.
   bilinear_level<true>(reinterpret_cast<const int32_t*>(packed.data()), info, false, cube->format() == Format::RGBA8,

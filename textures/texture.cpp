@@ -136,6 +136,7 @@ Texture2D::Texture2D(Format format, int width, int height, std::vector<uint8_t> 
 
 void PackedLevels::set(int slot, int64_t offset, int width, int height) {
   off[slot] = static_cast<int32_t>(offset);
+  if (slot % 16 == 0) face0[slot / 16] = off[slot];
   w[slot] = width;
   h[slot] = height;
   fw[slot] = static_cast<float>(width);

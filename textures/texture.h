@@ -49,6 +49,8 @@ struct PackedLevels {
   alignas(64) float fh[kSlots] = {};
   alignas(64) float iw[kSlots] = {};  ///< 1 / width: exact, used only for power-of-two sizes
   alignas(64) float ih[kSlots] = {};
+  /// off[16 * f] for faces f = 0 … 5 (then zeros): each face's level 0, as one 16-lane table.
+  alignas(64) int32_t face0[16] = {};
   bool pow2 = true;  ///< every level's width and height is a power of two
   void set(int slot, int64_t offset, int width, int height);
 };

@@ -277,6 +277,51 @@ std::vector<float> edge_coords(int size) {
   return v;
 }
 
+TEST(SamplerFast, RepeatWrapsNearTwoToThe31MatchReference) {
+  // With AVX-512 the fast path floors u = s * w - 0.5 straight to an int32 and wraps it as
+  // floor(u) & (w - 1) where every lane's |floor(u)| < 2^31, and in float otherwise. Above 2^31 a
+  // float is a multiple of 256, so mod 1024 it can be 256, 512 or 768, where the int32 conversion's
+  // INT_MIN would give 0: batches with every lane just below the bound, every lane above it, and
+  // one lane above it among in-range lanes, both signs, against the reference. Heights 8 and 2:
+  // the window of 4 rows moved inside the level, and no window (fewer than 4 rows).
+  std::mt19937 rng(31);
+  const int w = 1024;
+  const float bound = 0x1p31f / w;  // s where u reaches 2^31
+  std::vector<float> s, t;
+  for (float sign : {1.0f, -1.0f})
+    for (int variant = 0; variant < 3; ++variant)
+      for (int lane = 0; lane < 16; ++lane) {
+        const float k = static_cast<float>(lane);
+        float x = std::nextafter(bound, 0.0f) - k * 0x1p-2f;  // below
+        if (variant == 1) x = bound + k * 0x1p-2f;            // above
+        if (variant == 2) x = lane == 7 ? bound + 3.0f * 0x1p-2f : k / 17.0f;
+        s.push_back(sign * x);
+        t.push_back(k / 13.0f);
+      }
+  const int n = static_cast<int>(s.size());
+  int runs = 0;
+  for (const int h : {8, 2}) {
+    std::vector<uint8_t> d(static_cast<size_t>(w * h * 3));
+    for (auto& b : d) b = static_cast<uint8_t>(rng());
+    const tex::Texture2D texture(tex::Format::RGB8, w, h, d);
+    ASSERT_FALSE(texture.unorm_planes().empty());
+    for (Precision p : {Precision::Exact, Precision::Hardware})
+      for (Filter f : {Filter::Linear, Filter::Nearest}) {
+        tex::Sampler2D smp{.texture = &texture};
+        smp.state = {.min_filter = f, .mag_filter = f, .wrap_s = Wrap::Repeat, .wrap_t = Wrap::Repeat, .precision = p};
+        ASSERT_TRUE(tex::detail::fast_path_applies(smp));
+        std::vector<float> a(4 * static_cast<size_t>(n)), b(a.size());
+        tex::sample2D(smp, s.data(), t.data(), n, a.data());
+        tex::detail::sample2D_reference(smp, s.data(), t.data(), n, b.data());
+        SCOPED_TRACE(::testing::Message() << "height " << h << " filter " << tex::to_string(f));
+        expect_same(a, b, "sample2D near 2^31 texels");
+        if (HasFailure()) return;
+        ++runs;
+      }
+  }
+  EXPECT_EQ(runs, 8);
+}
+
 TEST(SamplerFast, BilinearPairsAtTheEdgesMatchReference) {
   // The fast path fetches the bilinear pair (x0, x0 + 1) of a row as one 64-bit element and
   // refetches lanes where x1 != x0 + 1 (REPEAT wrap at x0 = w − 1, CLAMP_TO_EDGE at either edge,
