@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <experimental/simd>
 #if defined(__AVX512F__)
 #include <immintrin.h>
@@ -250,12 +251,35 @@ template <int N> ScalarLanes<N> max(const ScalarLanes<N>& a, const ScalarLanes<N
   for (int i = 0; i < N; ++i) r.v[i] = a.v[i] < b.v[i] ? b.v[i] : a.v[i];
   return r;
 }
+#if defined(__AVX512F__)
+/// The 16 lanes through one AVX-512 min / max: vminps(b, a) is b < a ? b : a and vmaxps(b, a) is
+/// b > a ? b : a, lane by lane, NaN included: exactly the selections below, in one operation.
+template <int N, class Op>
+SimdLanes<N> minmax512(const SimdLanes<N>& a, const SimdLanes<N>& b, Op op) {
+  static_assert(N == 16 && sizeof(typename SimdLanes<N>::simd_type) == 64);
+  __m512 va, vb;
+  std::memcpy(&va, &a.v, 64);
+  std::memcpy(&vb, &b.v, 64);
+  const __m512 r = op(vb, va);
+  SimdLanes<N> out;
+  std::memcpy(static_cast<void*>(&out.v), &r, 64);
+  return out;
+}
+#endif
 template <int N> SimdLanes<N> min(const SimdLanes<N>& a, const SimdLanes<N>& b) {
+#if defined(__AVX512F__)
+  if constexpr (N == 16)
+    return minmax512(a, b, [](__m512 x, __m512 y) { return _mm512_maskz_min_ps(0xFFFF, x, y); });
+#endif
   auto r = a.v;
   stdx::where(b.v < a.v, r) = b.v;
   return SimdLanes<N>(r);
 }
 template <int N> SimdLanes<N> max(const SimdLanes<N>& a, const SimdLanes<N>& b) {
+#if defined(__AVX512F__)
+  if constexpr (N == 16)
+    return minmax512(a, b, [](__m512 x, __m512 y) { return _mm512_maskz_max_ps(0xFFFF, x, y); });
+#endif
   auto r = a.v;
   stdx::where(a.v < b.v, r) = b.v;
   return SimdLanes<N>(r);

@@ -79,6 +79,11 @@ CGT_INLINE vi as_vi(__m512i v) {
   std::memcpy(static_cast<void*>(&r), &v, 64);
   return r;
 }
+CGT_INLINE vf as_vf(__m512 v) {
+  vf r;
+  std::memcpy(static_cast<void*>(&r), &v, 64);
+  return r;
+}
 #endif
 
 CGT_INLINE vf vload(const float* p) { return vf(p, stdx::element_aligned); }
@@ -99,6 +104,12 @@ CGT_INLINE vf vfloor(vf x) {
 
 /// sanitize() on 16 lanes: NaN -> 0, then clamp to ±1e30.
 CGT_INLINE vf vsanitize(vf c) {
+#if defined(__AVX512F__)
+  // When no lane is NaN or beyond ±1e30 (the usual batch) nothing changes: one comparison of |c|
+  // decides that, where the selections below cost six operations.
+  const __m512 a = _mm512_maskz_andnot_ps(0xFFFF, _mm512_set1_ps(-0.0f), m512(c));
+  if (_mm512_cmp_ps_mask(a, _mm512_set1_ps(1e30f), _CMP_LE_OQ) == 0xFFFF) [[likely]] return c;
+#endif
   where(!(c == c), c) = 0.0f;
   where(c < -1e30f, c) = -1e30f;
   where(c > 1e30f, c) = 1e30f;
@@ -324,11 +335,7 @@ CGT_INLINE bool vwindow_planes(const float* planes, size_t plane_size, int w, in
     [[unlikely]] return false;
   const float* const row0 = planes + o[0] + xb + static_cast<ptrdiff_t>(yb) * w;  // channel 0
   const auto row = [&](int c, int k) { return row0 + static_cast<ptrdiff_t>(c) * plane_size + k * w; };
-  const auto put = [&](int c, int k, __m512 v) {
-    alignas(64) float r[kW];
-    _mm512_store_ps(r, v);
-    t[c][k] = vf(r, stdx::vector_aligned);
-  };
+  const auto put = [&](int c, int k, __m512 v) { t[c][k] = as_vf(v); };
   if constexpr (kNarrow) {
     // Window row k is entries 8k … 8k + 7 of the table (T01: rows 0-1, T23: rows 2-3).
     const __m512i r0 = _mm512_maskz_slli_epi32(all, ly0, 3), r1 = _mm512_maskz_slli_epi32(all, ly1, 3);
@@ -652,8 +659,41 @@ CGT_INLINE void quad_differences(vf s, vf t, float w0, float h0, vf& dudx, vf& d
 }
 
 /// select_face on 16 lanes: the same comparisons and operations per lane, without branches.
-/// face_index the face, fs and ft the face coordinates.
+/// face_index the face, fs and ft the face coordinates. With AVX-512 in intrinsics (the selections
+/// as mask blends, the face number in integers), the same operations as the simd form below.
 CGT_INLINE void vselect_face(vf x, vf y, vf z, vi& face_index, vf& fs, vf& ft) {
+#if defined(__AVX512F__)
+  const __mmask16 all = 0xFFFF;
+  const __m512 X = m512(x), Y = m512(y), Z = m512(z);
+  const __m512 sign = _mm512_set1_ps(-0.0f);
+  const __mmask16 nan = _mm512_cmp_ps_mask(X, X, _CMP_UNORD_Q) | _mm512_cmp_ps_mask(Y, Y, _CMP_UNORD_Q) |
+                        _mm512_cmp_ps_mask(Z, Z, _CMP_UNORD_Q);
+  const __m512 ax = _mm512_maskz_andnot_ps(all, sign, X), ay = _mm512_maskz_andnot_ps(all, sign, Y),
+               az = _mm512_maskz_andnot_ps(all, sign, Z);
+  const __mmask16 zs = _mm512_cmp_ps_mask(az, ax, _CMP_GE_OQ) & _mm512_cmp_ps_mask(az, ay, _CMP_GE_OQ);
+  const __mmask16 ys = static_cast<__mmask16>(~zs & _mm512_cmp_ps_mask(ay, ax, _CMP_GE_OQ));
+  const __mmask16 xs = static_cast<__mmask16>(~zs & ~ys);
+  const __m512 m = _mm512_mask_blend_ps(zs, _mm512_mask_blend_ps(ys, X, Y), Z);
+  const __m512 ma = _mm512_maskz_max_ps(all, _mm512_maskz_max_ps(all, ax, ay), az);
+  const __mmask16 neg = static_cast<__mmask16>(~_mm512_cmp_ps_mask(m, _mm512_setzero_ps(), _CMP_GE_OQ));
+  __m512i face = _mm512_maskz_mov_epi32(ys, _mm512_set1_epi32(2));
+  face = _mm512_mask_mov_epi32(face, zs, _mm512_set1_epi32(4));
+  face = _mm512_mask_add_epi32(face, neg, face, _mm512_set1_epi32(1));
+  __m512 sc = _mm512_mask_blend_ps(xs, X, Z);
+  sc = _mm512_mask_xor_ps(sc, static_cast<__mmask16>((xs & ~neg) | (zs & neg)), sc, sign);
+  __m512 tc = _mm512_maskz_xor_ps(all, Y, sign);
+  tc = _mm512_mask_blend_ps(ys, tc, Z);
+  tc = _mm512_mask_xor_ps(tc, static_cast<__mmask16>(ys & neg), tc, sign);
+  const __m512 half = _mm512_set1_ps(0.5f), one = _mm512_set1_ps(1.0f);
+  __m512 s = _mm512_maskz_mul_ps(all, half, _mm512_maskz_add_ps(all, _mm512_maskz_div_ps(all, sc, ma), one));
+  __m512 t = _mm512_maskz_mul_ps(all, half, _mm512_maskz_add_ps(all, _mm512_maskz_div_ps(all, tc, ma), one));
+  const __mmask16 centre = nan | _mm512_cmp_ps_mask(ma, _mm512_setzero_ps(), _CMP_EQ_OQ);
+  s = _mm512_mask_mov_ps(s, centre | _mm512_cmp_ps_mask(s, s, _CMP_UNORD_Q), half);
+  t = _mm512_mask_mov_ps(t, centre | _mm512_cmp_ps_mask(t, t, _CMP_UNORD_Q), half);
+  face = _mm512_mask_mov_epi32(face, centre, _mm512_set1_epi32(4));
+  face_index = as_vi(face);
+  fs = as_vf(s), ft = as_vf(t);
+#else
   const auto nan = !(x == x) || !(y == y) || !(z == z);
   const vf ax = stdx::abs(x), ay = stdx::abs(y), az = stdx::abs(z);
   const auto zs = az >= ax && az >= ay;
@@ -688,6 +728,7 @@ CGT_INLINE void vselect_face(vf x, vf y, vf z, vi& face_index, vf& fs, vf& ft) {
   where(centre, fs) = 0.5f;
   where(centre, ft) = 0.5f;
   face_index = stdx::static_simd_cast<vi>(face);
+#endif
 }
 
 /// Add n lookups and their texel fetches to this thread's counters of the unit (pipeline/counters.h).
@@ -712,9 +753,11 @@ CGT_INLINE void math_normalize16(vf x, vf y, vf z, vf (&rgba)[4]) {
   const vf inv = 1.0f / vsqrt(d);
   vf nx = x * inv, ny = y * inv, nz = z * inv;
   const auto zero = d == 0.0f;
-  where(zero, nx) = 0.0f;
-  where(zero, ny) = 0.0f;
-  where(zero, nz) = 0.0f;
+  if (stdx::any_of(zero)) [[unlikely]] {  // (the usual batch has no zero vector)
+    where(zero, nx) = 0.0f;
+    where(zero, ny) = 0.0f;
+    where(zero, nz) = 0.0f;
+  }
   rgba[0] = 0.5f * nx + 0.5f;
   rgba[1] = 0.5f * ny + 0.5f;
   rgba[2] = 0.5f * nz + 0.5f;

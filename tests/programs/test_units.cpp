@@ -1,7 +1,10 @@
 // The Chapter 8 programs at single points, with numbers from spec §6 (derived by hand there).
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -60,6 +63,32 @@ TEST(Cg, ExpandIsTheBooksFormula) {
   EXPECT_NEAR(n.x, 0.00392, 1e-5);  // byte 128 expands to +0.00392, not 0
   EXPECT_FLOAT_EQ(n.y, -1.0f);
   EXPECT_FLOAT_EQ(n.z, 1.0f);
+}
+
+TEST(Cg, MinMaxAndSaturateOnSimdLanesMatchOneFloat) {
+  // min, max and saturate on 16 SIMD lanes (with AVX-512 one vminps / vmaxps each) against the
+  // float forms, bit for bit, on every pair of special values: NaN either side, -0 against +0,
+  // infinities, and equal values.
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  const float v[] = {nan, -0.0f, 0.0f, 1.0f, -1.0f, 0.5f, 2.0f, inf, -inf, 1e-40f, 3.0f};
+  constexpr int n = sizeof(v) / sizeof(float);
+  using L = cg::SimdLanes<16>;
+  const auto bits = [](float x) { return std::bit_cast<uint32_t>(x); };
+  int checked = 0;
+  for (int i0 = 0; i0 < n * n; i0 += 16) {
+    float a[16], b[16];
+    for (int l = 0; l < 16; ++l) a[l] = v[((i0 + l) / n) % n], b[l] = v[(i0 + l) % n];
+    const L la = L::load(a), lb = L::load(b);
+    const L mn = cg::min(la, lb), mx = cg::max(la, lb), sa = cg::saturate(la);
+    for (int l = 0; l < 16; ++l) {
+      EXPECT_EQ(bits(mn[l]), bits(cg::min(a[l], b[l]))) << a[l] << " " << b[l];
+      EXPECT_EQ(bits(mx[l]), bits(cg::max(a[l], b[l]))) << a[l] << " " << b[l];
+      EXPECT_EQ(bits(sa[l]), bits(cg::saturate(a[l]))) << a[l];
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, n * n);
+  EXPECT_EQ(bits(cg::saturate(nan)), bits(0.0f));  // Cg's saturate maps NaN to 0
 }
 
 TEST(VertexPrograms, WallLightDirectionAtTheCentre) {  // spec §6.4
