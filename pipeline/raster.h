@@ -432,6 +432,10 @@ class TileRaster {
   // under Less / LEqual only lower stored depths, so a bound stays valid after them; the blocks
   // written since their bound was read (zstale_) have it read again from the depth plane before a
   // block is let through. Blocks that cross the framebuffer's edge are never skipped.
+  // Two bounds of the triangle's depth decide: its range over the whole triangle (tri_lo_,
+  // tri_hi_: two numbers per triangle and tile, from prepare_triangle), which settles most blocks
+  // with one comparison each, and, only for a block whose stored bound lies inside that range, the
+  // lower bound over the block itself (depth_lower_bound, some 30 operations in double).
   static int block16_index(int bx, int by) {
     static_assert(kTileSize == 64, "four 16x16 blocks per tile row");
     return ((by & (kTileSize - 1)) >> 4) * 4 + ((bx & (kTileSize - 1)) >> 4);
@@ -457,8 +461,28 @@ class TileRaster {
       mag += std::fabs(b * dz[e]) + 15.0 * (std::fabs(ax) + std::fabs(ay));
     }
     const double lo = z + 15.0 * std::min(zx, 0.0) + 15.0 * std::min(zy, 0.0) - 0x1p-18 * mag;
-    // depth_lanes' clamp is monotonic: a bound of the sum clamped bounds the clamped depth.
-    return std::min(std::max(lo, static_cast<double>(sh_.setup->zlo())), static_cast<double>(sh_.setup->zhi()));
+    return clamp_depth(lo);
+  }
+
+  /// depth_lanes' clamp in double. It is monotonic: a bound of the sum, clamped, bounds the
+  /// clamped depth.
+  double clamp_depth(double z) const {
+    return std::min(std::max(z, static_cast<double>(sh_.setup->zlo())), static_cast<double>(sh_.setup->zhi()));
+  }
+
+  /// tri_lo_ and tri_hi_: a lower and an upper bound of the depth the triangle gives any pixel
+  /// centre it covers, as depth_lanes computes it. At a covered centre the unbiased edge values
+  /// E_k + bias_k are >= 0 and sum to 2A, so b1, b2 >= 0 and b1 + b2 <= 1, and the exact z0 +
+  /// b1*dz1 + b2*dz2 lies between the least and the greatest of z0, z0 + dz1 and z0 + dz2 (an
+  /// affine function on a triangle). depth_lanes' float evaluation (b_k within 3 roundings,
+  /// then 2 products and 2 sums) stays within 2^-21 of |z0| + |dz1| + |dz2| of it; the margin is
+  /// 2^-18 of that, as depth_lower_bound's.
+  void depth_range() {
+    const Tri& t = *t_;
+    const double z0 = t.z0, d1 = t.dz1, d2 = t.dz2;
+    const double margin = 0x1p-18 * (std::fabs(z0) + std::fabs(d1) + std::fabs(d2));
+    tri_lo_ = clamp_depth(std::min({z0, z0 + d1, z0 + d2}) - margin);
+    tri_hi_ = clamp_depth(std::max({z0, z0 + d1, z0 + d2}) + margin);
   }
 
   /// The largest depth stored in the 16x16 block at (bx, by), inside the framebuffer (NaN, which
@@ -498,14 +522,16 @@ class TileRaster {
     } else {
       if (!bounds_ || bx + 15 >= sh_.W || by + 15 >= sh_.H) return false;
       const int k = block16_index(bx, by);
-      const double z = depth_lower_bound(bx, by);
       const bool less = sh_.func == CompareFunc::Less;
-      const auto behind = [&](float zmax) { return less ? z >= zmax : z > zmax; };
-      if (behind(zmax16_[k])) return true;
-      if (!((zstale_ >> k) & 1u)) return false;
-      zmax16_[k] = stored_depth_max(bx, by);
-      zstale_ &= ~(1u << k);
-      return behind(zmax16_[k]);
+      const auto behind = [&](double z) { return less ? z >= zmax16_[k] : z > zmax16_[k]; };
+      if (behind(tri_lo_)) return true;
+      if ((zstale_ >> k) & 1u) {
+        zmax16_[k] = stored_depth_max(bx, by);
+        zstale_ &= ~(1u << k);
+        if (behind(tri_lo_)) return true;
+      }
+      // Where even the triangle's greatest depth passes, no block of it is wholly behind.
+      return behind(tri_hi_) && behind(depth_lower_bound(bx, by));
     }
   }
 
@@ -596,6 +622,8 @@ class TileRaster {
 
   void prepare_triangle() {
     const Tri& t = *t_;
+    if constexpr (kDepth)
+      if (bounds_) depth_range();
 #if CGP_RASTER_AVX512
     // The same integers as the loops below, 8 or 16 lanes at a time (this runs for every triangle
     // of every tile).
@@ -1105,6 +1133,7 @@ class TileRaster {
   bool narrow_ok_ = false;
 #endif
   bool bounds_ = false;               // depth bounds per 16x16 block in use (Less / LEqual)
+  double tri_lo_ = 0, tri_hi_ = 0;    // the triangle's depth range (depth_range), when bounds_
   float zmax16_[16];                  // upper bounds of the depths stored in the tile's 16x16 blocks
   unsigned zstale_ = 0;               // blocks written since their bound was read, bit block16_index
   Batch part_;   // quads of partly live 4x4 blocks, packed in rasterization order

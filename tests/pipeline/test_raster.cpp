@@ -538,6 +538,44 @@ TEST(DepthBounds, SkipBlocksOnlyWhereEveryPixelFails) {
   EXPECT_GT(hidden_less, 0u);
 }
 
+TEST(DepthBounds, ASlopedTriangleIsSkippedBlockByBlockWhereItsRangeStraddlesTheStoredDepth) {
+  // A square at z = 0 over the left half, then a quad over everything whose depth falls from
+  // z = 0.9 (left edge) to -0.9 (right edge): behind the square over the whole left half, in front
+  // of the clear over the right half. Each of its triangles spans depths on both sides of the
+  // square's, so its depth range decides nothing and the blocks over the square can only be
+  // skipped by the bound over each block: all 16 of them (some visited by both triangles).
+  for (CompareFunc func : {CompareFunc::Less, CompareFunc::LEqual}) {
+    RasterState st;
+    st.topology = Topology::Quads;
+    st.depth_test = true;
+    st.depth_func = func;
+    cgp::Framebuffer on = cleared_with_depth(128, 64), off = cleared_with_depth(128, 64);
+    cgp::FrameStats s_on, s_off;
+    for (bool bounds : {true, false}) {
+      cgp::Framebuffer& fb = bounds ? on : off;
+      const std::vector<Vertex> sq{win(fb, 0, 0, 0.0f), win(fb, 64, 0, 0.0f), win(fb, 64, 64, 0.0f),
+                                   win(fb, 0, 64, 0.0f)};
+      const std::vector<Vertex> slope{win(fb, 0, 0, 0.9f), win(fb, 128, 0, -0.9f), win(fb, 128, 64, -0.9f),
+                                      win(fb, 0, 64, 0.9f)};
+      cgp::DrawOptions o;
+      o.depth_bounds = bounds;
+      cgp::Pipeline<testprog::PassVP, testprog::FlatFP>::draw(fb, st, sq, {}, {}, {{1, 0, 0, 1}}, o);
+      o.stats = bounds ? &s_on : &s_off;
+      cgp::Pipeline<testprog::PassVP, testprog::FlatFP>::draw(fb, st, slope, {}, {}, {{0, 0, 1, 1}}, o);
+    }
+    SCOPED_TRACE(func == CompareFunc::Less ? "Less" : "LEqual");
+    EXPECT_EQ(on.rgba8_image(), off.rgba8_image());
+    EXPECT_EQ(on.depth_image(), off.depth_image());
+    EXPECT_EQ(s_on.fragments_passed_depth, 64u * 64u);
+    EXPECT_EQ(s_off.fragments_passed_depth, 64u * 64u);
+    EXPECT_GE(s_on.blocks16_hidden, 16u);
+    EXPECT_EQ(s_on.blocks16_hidden + s_on.blocks16_partial + s_on.blocks16_full,
+              s_off.blocks16_partial + s_off.blocks16_full);
+    EXPECT_EQ(px(on, 20, 20)[0], 255);  // the square's red where the slope is behind it
+    EXPECT_EQ(px(on, 100, 20)[2], 255);
+  }
+}
+
 TEST(DepthBounds, AnEqualDepthIsNeverSkippedAndBlocksReachingPastTheStoredOnesAreDrawn) {
   // A 64x64 square (two triangles) at one depth, then the same square again in another colour:
   // the bound of a triangle's depth lies below its depths by a margin wider than rounding, so an
