@@ -497,7 +497,17 @@ class TileRaster {
       a = _mm512_maskz_max_ps(kAll, _mm512_loadu_ps(row), a);
       b = _mm512_maskz_max_ps(kAll, _mm512_loadu_ps(row + pitch_), b);
     }
-    _mm512_store_ps(m, _mm512_maskz_max_ps(kAll, a, b));
+    // The 16 maxima (no NaN among them) reduced in halves: one value, whatever the order.
+    const __m512 v = _mm512_maskz_max_ps(kAll, a, b);
+    const auto half = [&](int k) {  // (the masked forms: GCC 12 warns inside the others)
+      return _mm256_castsi256_ps(_mm512_maskz_extracti64x4_epi64(0xF, _mm512_castps_si512(v), k));
+    };
+    const __m256 h = _mm256_max_ps(half(0), half(1));
+    __m128 q = _mm_max_ps(_mm256_castps256_ps128(h), _mm256_extractf128_ps(h, 1));
+    q = _mm_max_ps(q, _mm_movehl_ps(q, q));
+    q = _mm_max_ss(q, _mm_shuffle_ps(q, q, 1));
+    (void)m;
+    return _mm_cvtss_f32(q);
 #elif defined(__SSE2__)
     __m128 a[4];
     for (auto& v : a) v = _mm_set1_ps(-std::numeric_limits<float>::infinity());
