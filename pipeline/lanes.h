@@ -37,6 +37,36 @@ namespace cg {
 
 namespace stdx = std::experimental;
 
+#if defined(__AVX512F__)
+/// 16 lanes of float or int32 as one AVX-512 register, and back: memcpy, which GCC keeps in
+/// registers. For the intrinsics beside simd code (here and in textures/sampler_fast.h).
+namespace simd512 {
+using vf16 = stdx::fixed_size_simd<float, 16>;
+using vi16 = stdx::fixed_size_simd<int32_t, 16>;
+static_assert(sizeof(vf16) == 64 && sizeof(vi16) == 64);
+[[gnu::always_inline]] inline __m512 m512(const vf16& v) {
+  __m512 r;
+  std::memcpy(&r, &v, 64);
+  return r;
+}
+[[gnu::always_inline]] inline __m512i m512i(const vi16& v) {
+  __m512i r;
+  std::memcpy(&r, &v, 64);
+  return r;
+}
+[[gnu::always_inline]] inline vf16 as_vf(__m512 v) {
+  vf16 r;
+  std::memcpy(static_cast<void*>(&r), &v, 64);
+  return r;
+}
+[[gnu::always_inline]] inline vi16 as_vi(__m512i v) {
+  vi16 r;
+  std::memcpy(static_cast<void*>(&r), &v, 64);
+  return r;
+}
+}  // namespace simd512
+#endif
+
 /// Fragments per SIMD batch on this build: 16 with AVX-512, 8 with AVX/AVX2, 4 with SSE.
 inline constexpr int kNativeLanes =
     stdx::native_simd<float>::size() < 4 ? 4 : static_cast<int>(stdx::native_simd<float>::size());
@@ -256,14 +286,8 @@ template <int N> ScalarLanes<N> max(const ScalarLanes<N>& a, const ScalarLanes<N
 /// b > a ? b : a, lane by lane, NaN included: exactly the selections below, in one operation.
 template <int N, class Op>
 SimdLanes<N> minmax512(const SimdLanes<N>& a, const SimdLanes<N>& b, Op op) {
-  static_assert(N == 16 && sizeof(typename SimdLanes<N>::simd_type) == 64);
-  __m512 va, vb;
-  std::memcpy(&va, &a.v, 64);
-  std::memcpy(&vb, &b.v, 64);
-  const __m512 r = op(vb, va);
-  SimdLanes<N> out;
-  std::memcpy(static_cast<void*>(&out.v), &r, 64);
-  return out;
+  static_assert(N == 16 && std::is_same_v<typename SimdLanes<N>::simd_type, simd512::vf16>);
+  return SimdLanes<N>(simd512::as_vf(op(simd512::m512(b.v), simd512::m512(a.v))));
 }
 #endif
 template <int N> SimdLanes<N> min(const SimdLanes<N>& a, const SimdLanes<N>& b) {

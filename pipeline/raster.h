@@ -489,7 +489,6 @@ class TileRaster {
   /// no test passes, ignored).
   float stored_depth_max(int bx, int by) const {
     const float* row = sh_.depth + at(bx, by);
-    alignas(64) float m[16];
 #if CGP_RASTER_AVX512
     // max_ps(v, m) is v > m ? v : m: a NaN v leaves m.
     __m512 a = _mm512_set1_ps(-std::numeric_limits<float>::infinity()), b = a;
@@ -506,9 +505,10 @@ class TileRaster {
     __m128 q = _mm_max_ps(_mm256_castps256_ps128(h), _mm256_extractf128_ps(h, 1));
     q = _mm_max_ps(q, _mm_movehl_ps(q, q));
     q = _mm_max_ss(q, _mm_shuffle_ps(q, q, 1));
-    (void)m;
     return _mm_cvtss_f32(q);
-#elif defined(__SSE2__)
+#else
+    alignas(64) float m[16];
+#if defined(__SSE2__)
     __m128 a[4];
     for (auto& v : a) v = _mm_set1_ps(-std::numeric_limits<float>::infinity());
     for (int j = 0; j < 16; ++j, row += pitch_)
@@ -522,6 +522,7 @@ class TileRaster {
     float r = m[0];
     for (int i = 1; i < 16; ++i) r = m[i] > r ? m[i] : r;
     return r;
+#endif
   }
 
   /// Whether every pixel of the 16x16 block at (bx, by) fails the depth test for this triangle.

@@ -34,6 +34,7 @@
 #endif
 
 #include "pipeline/counters.h"
+#include "pipeline/lanes.h"
 #include "textures/lod_log2.h"
 #include "textures/sampler.h"
 #include "textures/simd16.h"
@@ -62,28 +63,10 @@ inline bool needs_lod(const SamplerState& st, int levels) {
 
 
 #if defined(__AVX512F__)
-static_assert(sizeof(vi) == 64 && sizeof(vf) == 64);
-/// The 16 lanes as one AVX-512 register, and back (GCC keeps these copies in registers).
-CGT_INLINE __m512i m512i(const vi& v) {
-  __m512i r;
-  std::memcpy(&r, &v, 64);
-  return r;
-}
-CGT_INLINE __m512 m512(const vf& v) {
-  __m512 r;
-  std::memcpy(&r, &v, 64);
-  return r;
-}
-CGT_INLINE vi as_vi(__m512i v) {
-  vi r;
-  std::memcpy(static_cast<void*>(&r), &v, 64);
-  return r;
-}
-CGT_INLINE vf as_vf(__m512 v) {
-  vf r;
-  std::memcpy(static_cast<void*>(&r), &v, 64);
-  return r;
-}
+using cg::simd512::as_vf;
+using cg::simd512::as_vi;
+using cg::simd512::m512;
+using cg::simd512::m512i;
 #endif
 
 CGT_INLINE vf vload(const float* p) { return vf(p, stdx::element_aligned); }
@@ -417,6 +400,26 @@ CGT_INLINE vf vunorm8(vi p, int c) {
 #endif
 }
 
+/// table[idx] per lane for a 64-byte aligned table of 16 entries (0 <= idx < 16): one permute with
+/// AVX-512, a gather otherwise.
+CGT_INLINE vi vtable16(const int32_t* table, vi idx) {
+#if defined(__AVX512F__)
+  return as_vi(_mm512_maskz_permutexvar_epi32(0xFFFF, m512i(idx), _mm512_load_si512(table)));
+#else
+  return vgather(table, idx);
+#endif
+}
+CGT_INLINE vf vtable16(const float* table, vi idx) {
+#if defined(__AVX512F__)
+  return as_vf(_mm512_maskz_permutexvar_ps(0xFFFF, m512i(idx), _mm512_load_ps(table)));
+#else
+  return vgather(table, idx);
+#endif
+}
+
+/// Each lane's face's level-0 offset in a cube's packed() texels (face 0 … 5): PackedLevels::face0.
+CGT_INLINE vi vface_offsets(const PackedLevels& T, vi face) { return vtable16(T.face0, face); }
+
 /// One level slot per lane: the level's size and offset. Broadcast when every lane has the same
 /// slot (a 2D texture's usual case: one level for the 4 quads of a batch); when only the level is
 /// the same (a cube's usual case: lanes on different faces of one size) only the offset is
@@ -432,6 +435,10 @@ struct SlotInfo {
   SlotInfo(const PackedLevels& T, vi offsets, int k)
       : off(offsets), w(T.w[k]), h(T.h[k]), fw(T.fw[k]), fh(T.fh[k]), iw(T.iw[k]), ih(T.ih[k]), w0(T.w[k]),
         h0(T.h[k]) {}
+  /// Lanes at per-lane levels of a 2D texture (slots 0 … 15): permutes of the first 16 slots.
+  explicit SlotInfo(const PackedLevels& T, vi level)
+      : off(vtable16(T.off, level)), w(vtable16(T.w, level)), h(vtable16(T.h, level)), fw(vtable16(T.fw, level)),
+        fh(vtable16(T.fh, level)), iw(vtable16(T.iw, level)), ih(vtable16(T.ih, level)) {}
   SlotInfo(const PackedLevels& T, const int32_t* slot, bool uniform_slot, bool uniform_size) {
     const int k = slot[0];
     if (uniform_size) w0 = T.w[k], h0 = T.h[k];
@@ -451,15 +458,6 @@ struct SlotInfo {
   }
 };
 
-/// Each lane's face's level-0 offset in a cube's packed() texels (face 0 … 5): one permute of
-/// PackedLevels::face0 with AVX-512, a gather otherwise.
-CGT_INLINE vi vface_offsets(const PackedLevels& T, vi face) {
-#if defined(__AVX512F__)
-  return as_vi(_mm512_maskz_permutexvar_epi32(0xFFFF, m512i(face), _mm512_load_si512(T.face0)));
-#else
-  return vgather(T.face0, face);
-#endif
-}
 
 /// The texel indices of a bilinear footprint (x0, x1 of u, y0, y1 of v: u = s * w - 0.5 and v =
 /// t * h - 0.5) with AVX-512, floored straight to integers (one rounding conversion) and wrapped as
@@ -620,13 +618,17 @@ CGT_INLINE bool lanes_magnified(vf dsdx, vf dtdx, vf dsdy, vf dtdy, float w0, fl
 }
 
 /// quad_lambda (textures/sampler.cpp) for 16 lanes from their differences in texel units of level
-/// 0 (each lane its quad's): the same products and sums in the same order, correctly rounded
-/// square roots, std::max's choice (rx < ry ? ry : rx) and lod_log2; 0 where there is no bias and
-/// rho <= 1 or NaN (magnified).
+/// 0 (each lane its quad's): the same products and sums in the same order, rho = std::max(rx, ry)
+/// of the correctly rounded square roots rx = sqrt(X), ry = sqrt(Y), and lod_log2; 0 where there
+/// is no bias and rho <= 1 or NaN (magnified). One square root: rho is sqrt(X < Y ? Y : X), since
+/// a correctly rounded sqrt never decreases (X < Y gives rx <= ry, and rx == ry is the same
+/// value), std::max(rx, ry) is rx < ry ? ry : rx, and a NaN X (or Y) gives rx (NaN or sqrt(X))
+/// either way.
 CGT_INLINE vf lane_lambda16(vf dudx, vf dvdx, vf dudy, vf dvdy, float bias) {
-  const vf rx = vsqrt(dudx * dudx + dvdx * dvdx), ry = vsqrt(dudy * dudy + dvdy * dvdy);
-  vf rho = rx;
-  where(rx < ry, rho) = ry;
+  const vf x = dudx * dudx + dvdx * dvdx, y = dudy * dudy + dvdy * dvdy;
+  vf m = x;
+  where(x < y, m) = y;
+  const vf rho = vsqrt(m);
   alignas(64) float r[kW], l[kW];
   rho.copy_to(r, stdx::vector_aligned);
   lod_log2_16(r, l);
@@ -786,17 +788,20 @@ CGT_INLINE void bilinear_level(const int32_t* tex, const SlotInfo& info, bool re
 // sampleCube.
 
 /// sample2D_inline's lookup where some lane is minified, for LINEAR_MIPMAP_LINEAR without a bias
-/// when every lane's lambda is below 1 (the first two levels; the Chapter 8 normal map at about
-/// one texel per pixel, where a batch is partly minified): level 0 bilinear for every lane, level 1
-/// bilinear, and the minified lanes (lambda > 0) blended as (1 - lambda) * level0 + lambda *
-/// level1 (choose_levels gives d1 = 0, d2 = 1, frac = lambda), as sample2D's fast path does for the
-/// same lanes. False, with nothing done, otherwise.
-CGT_INLINE bool sample2D_levels01(const Sampler2D& sp, const PackedLevels& T, bool repeat, vf s, vf t,
+/// (the Chapter 8 normal map, partly minified in the torus): each lane's lambda, its levels as
+/// FastLanes::choose_lanes chooses them (d1 = floor(lambda), d2 = d1 + 1 and frac = lambda − d1
+/// for 0 < lambda < q; level q alone from lambda q on; level 0 alone where lambda is 0:
+/// magnified), two bilinear lookups and the blend (1 − frac) * A + frac * B where there are two
+/// levels: the operations sample2D's fast path performs for the same lanes. When every lane has
+/// the same first level, both lookups are at one level each (broadcast sizes, the windows of
+/// rows); otherwise every lane's level sizes and offsets come from permutes of the first 16 slots.
+/// False, with nothing done, for other sampler states.
+CGT_INLINE bool sample2D_minified(const Sampler2D& sp, const PackedLevels& T, bool repeat, vf s, vf t,
                                   const LaneDerivatives* d, vf (&rgba)[4]) {
   const Texture2D* tex = sp.texture;
   const SamplerState& st = sp.state;
-  if (st.lod_bias != 0.0f || st.min_filter != Filter::LinearMipmapLinear || std::min(tex->levels(), kMaxLevels) < 2)
-    return false;
+  const int q = std::min(tex->levels(), kMaxLevels) - 1;
+  if (st.lod_bias != 0.0f || st.min_filter != Filter::LinearMipmapLinear || q < 1) return false;
   const float w0 = T.fw[0], h0 = T.fh[0];
   vf dudx, dvdx, dudy, dvdy;
   if (d != nullptr) {
@@ -804,21 +809,48 @@ CGT_INLINE bool sample2D_levels01(const Sampler2D& sp, const PackedLevels& T, bo
   } else {
     quad_differences(s, t, w0, h0, dudx, dvdx, dudy, dvdy);
   }
-  const vf lam = lane_lambda16(dudx, dvdx, dudy, dvdy, 0.0f);
-  if (stdx::any_of(lam >= 1.0f)) return false;  // (NaN lanes are magnified: lambda 0)
+  const vf lam = lane_lambda16(dudx, dvdx, dudy, dvdy, 0.0f);  // >= 0, not NaN (magnified: 0)
   const auto* texels = reinterpret_cast<const int32_t*>(tex->packed().data());
   const bool rgba8 = tex->format() == Format::RGBA8;
-  SlotInfo level0(T, vi(T.off[0]), 0), level1(T, vi(T.off[1]), 1);
-  if (!tex->unorm_planes().empty()) {
-    level0.planes = level1.planes = tex->unorm_planes().data();
-    level0.plane_size = level1.plane_size = tex->packed().size();
-  }
+  const auto at_level = [&](int k) {  // every lane at level k
+    SlotInfo info(T, vi(T.off[k]), k);
+    if (!tex->unorm_planes().empty()) info.planes = tex->unorm_planes().data(), info.plane_size = tex->packed().size();
+    return info;
+  };
+  const auto blend = [&](auto two, vf frac, const vf(&b)[4]) {
+    for (int c = 0; c < (rgba8 ? 4 : 3); ++c) where(two, rgba[c]) = (1.0f - frac) * rgba[c] + frac * b[c];  // RGB8: alpha 1
+    count(sp.unit, kW, 4 * kW + 4 * static_cast<uint64_t>(stdx::popcount(two)));
+  };
   vf b[4];
-  bilinear_level<false>(texels, level0, repeat, rgba8, s, t, rgba);
-  bilinear_level<false>(texels, level1, repeat, rgba8, s, t, b);
-  const auto two = lam > 0.0f;
-  for (int c = 0; c < (rgba8 ? 4 : 3); ++c) where(two, rgba[c]) = (1.0f - lam) * rgba[c] + lam * b[c];  // RGB8: alpha 1
-  count(sp.unit, kW, 4 * kW + 4 * static_cast<uint64_t>(stdx::popcount(two)));
+  if (stdx::none_of(lam >= 1.0f)) [[likely]] {
+    // Levels 0 and 1 (d1 = 0, frac = lambda where lambda > 0), looked up without waiting for
+    // lambda: the usual partly minified batch.
+    bilinear_level<false>(texels, at_level(0), repeat, rgba8, s, t, rgba);
+    bilinear_level<false>(texels, at_level(1), repeat, rgba8, s, t, b);
+    blend(lam > 0.0f, lam, b);
+    return true;
+  }
+  // choose_lanes: lc = min(lambda, 64); floor(lc) as a truncation (lc >= 0), exact.
+  vf lc = lam;
+  where(vf(64.0f) < lc, lc) = 64.0f;
+  const vf fl = stdx::static_simd_cast<vf>(stdx::static_simd_cast<vi>(lc));
+  const vf fq = static_cast<float>(q);
+  const auto two = lam > 0.0f && lc < fq;
+  vf d1 = fl;
+  where(!(lc < fq), d1) = fq;
+  const vi level1 = stdx::static_simd_cast<vi>(d1);
+  vi level2 = level1 + 1;
+  where(level2 > q, level2) = q;
+  const bool any_two = stdx::any_of(two);
+  const int k1 = level1[0];
+  if (stdx::all_of(level1 == k1)) {
+    bilinear_level<false>(texels, at_level(k1), repeat, rgba8, s, t, rgba);
+    if (any_two) bilinear_level<false>(texels, at_level(std::min(k1 + 1, q)), repeat, rgba8, s, t, b);
+  } else {
+    bilinear_level<false>(texels, SlotInfo(T, level1), repeat, rgba8, s, t, rgba);
+    if (any_two) bilinear_level<false>(texels, SlotInfo(T, level2), repeat, rgba8, s, t, b);
+  }
+  blend(two, lc - fl, b);
   return true;
 }
 
@@ -826,7 +858,7 @@ CGT_INLINE bool sample2D_levels01(const Sampler2D& sp, const PackedLevels& T, bo
 /// or CLAMP_TO_EDGE on both axes, and the 4 quads magnified (or no level of detail at all): the
 /// bilinear level-0 lookup. With d, the 16 lanes are single pixels, each magnified by its own
 /// quad's differences (sample2D with LaneDerivatives). Where some lane is minified,
-/// sample2D_levels01 answers or declines.
+/// sample2D_minified answers or declines.
 CGT_INLINE bool sample2D_inline(const Sampler2D& sp, vf s, vf t, const LaneDerivatives* d, vf (&rgba)[4]) {
   const Texture2D* tex = sp.texture;
   const SamplerState& st = sp.state;
@@ -842,7 +874,7 @@ CGT_INLINE bool sample2D_inline(const Sampler2D& sp, vf s, vf t, const LaneDeriv
       !(st.lod_bias == 0.0f &&
         (d == nullptr ? quads_magnified(s, t, T.fw[0], T.fh[0])
                       : lanes_magnified(vload(d->dsdx), vload(d->dtdx), vload(d->dsdy), vload(d->dtdy), T.fw[0], T.fh[0]))))
-    [[unlikely]] return sample2D_levels01(sp, T, repeat, s, t, d, rgba);
+    [[unlikely]] return sample2D_minified(sp, T, repeat, s, t, d, rgba);
   SlotInfo level0(T, vi(T.off[0]), 0);
   if (!tex->unorm_planes().empty()) level0.planes = tex->unorm_planes().data(), level0.plane_size = packed.size();
   bilinear_level<false>(reinterpret_cast<const int32_t*>(packed.data()), level0, repeat,

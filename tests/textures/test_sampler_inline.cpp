@@ -188,7 +188,7 @@ TEST(SamplerInline, Matches2DCallWhereItApplies) {
         for (Wrap ws : {Wrap::Repeat, Wrap::ClampToEdge, Wrap::MirroredRepeat})
           for (Wrap wt : {Wrap::Repeat, Wrap::ClampToEdge})
             for (Precision p : {Precision::Exact, Precision::Hardware})
-              for (int batch = 0; batch < 8; ++batch) {
+              for (int batch = 0; batch < 10; ++batch) {
                 tex::Sampler2D smp{.texture = &texs[k], .unit = kUnit};
                 smp.state = {.min_filter = minf, .mag_filter = magf, .wrap_s = ws, .wrap_t = wt, .precision = p};
                 smp.state.srgb = batch == 5 && k == 0;
@@ -212,6 +212,21 @@ TEST(SamplerInline, Matches2DCallWhereItApplies) {
                   for (float& d : steps) d = pick[rng() % 5] / size;
                   steps[0] = 1.3f / size;
                   quads(rng, steps, false, s, t);
+                } else if (batch == 8) {
+                  // Quads beyond the last level (level q alone, no second lookup) and magnified ones.
+                  const float pick[] = {0.4f, 600.0f, 1e9f};
+                  float steps[4];
+                  for (float& d : steps) d = pick[rng() % 3] / size;
+                  steps[0] = 600.0f / size;
+                  quads(rng, steps, false, s, t);
+                } else if (batch == 9) {
+                  // Every quad between levels 1 and 2, or every one between 2 and 3: one first level
+                  // for all lanes, not level 0.
+                  const float pick[2][3] = {{2.5f, 3.0f, 3.9f}, {5.0f, 6.0f, 7.5f}};
+                  const int row = static_cast<int>(rng() % 2);
+                  float steps[4];
+                  for (float& d : steps) d = pick[row][rng() % 3] / size;
+                  quads(rng, steps, false, s, t);
                 } else {
                   quads(rng, step, batch == 1, s, t);
                 }
@@ -231,9 +246,11 @@ TEST(SamplerInline, Matches2DCallWhereItApplies) {
                   EXPECT_TRUE(inline_ok) << tex::to_string(minf) << " batch " << batch;
                 }
                 // Minified quads of a mipmapped texture need a level of detail: the call, except
-                // for LINEAR_MIPMAP_LINEAR between the first two levels (sample2D_levels01).
-                if (batch == 3 && k != 3 && minf != Filter::Linear) {
-                  EXPECT_FALSE(inline_ok);
+                // for LINEAR_MIPMAP_LINEAR without a bias (sample2D_minified), at any levels.
+                const bool trilinear_ok = wraps_ok && packed && p == Precision::Exact && magf == Filter::Linear &&
+                                          !smp.state.srgb && minf == Filter::LinearMipmapLinear;
+                if ((batch == 3 || batch == 6 || batch == 8 || batch == 9) && k != 3 && minf != Filter::Linear) {
+                  EXPECT_EQ(inline_ok, trilinear_ok) << tex::to_string(minf) << " batch " << batch;
                 }
                 if (batch == 7 && (k == 0 || k == 1) && wraps_ok && p == Precision::Exact && magf == Filter::Linear &&
                     !smp.state.srgb) {
