@@ -28,6 +28,7 @@
 #include <cstdint>
 #include <cstring>
 #include <experimental/simd>
+#include <type_traits>
 
 #if defined(__AVX2__) || defined(__AVX512F__)
 #include <immintrin.h>
@@ -400,18 +401,15 @@ CGT_INLINE vf vunorm8(vi p, int c) {
 #endif
 }
 
-/// table[idx] per lane for a 64-byte aligned table of 16 entries (0 <= idx < 16): one permute with
-/// AVX-512, a gather otherwise.
-CGT_INLINE vi vtable16(const int32_t* table, vi idx) {
+/// table[idx] per lane for a 64-byte aligned table of 16 int32 or float entries (0 <= idx < 16):
+/// one permute with AVX-512, a gather otherwise.
+template <class T>
+CGT_INLINE auto vtable16(const T* table, vi idx) {
+  static_assert(std::is_same_v<T, int32_t> || std::is_same_v<T, float>);
 #if defined(__AVX512F__)
-  return as_vi(_mm512_maskz_permutexvar_epi32(0xFFFF, m512i(idx), _mm512_load_si512(table)));
-#else
-  return vgather(table, idx);
-#endif
-}
-CGT_INLINE vf vtable16(const float* table, vi idx) {
-#if defined(__AVX512F__)
-  return as_vf(_mm512_maskz_permutexvar_ps(0xFFFF, m512i(idx), _mm512_load_ps(table)));
+  const __m512i r = _mm512_maskz_permutexvar_epi32(0xFFFF, m512i(idx), _mm512_load_si512(table));
+  if constexpr (std::is_same_v<T, float>) return as_vf(_mm512_castsi512_ps(r));
+  else return as_vi(r);
 #else
   return vgather(table, idx);
 #endif
