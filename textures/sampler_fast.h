@@ -456,7 +456,6 @@ struct SlotInfo {
   }
 };
 
-
 /// The texel indices of a bilinear footprint (x0, x1 of u, y0, y1 of v: u = s * w - 0.5 and v =
 /// t * h - 0.5) with AVX-512, floored straight to integers (one rounding conversion) and wrapped as
 /// integers, so that the loads' addresses need not wait for the float floor; the same indices as
