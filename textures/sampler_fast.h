@@ -581,59 +581,6 @@ CGT_INLINE void quad_differences512(__m512 vs, __m512 vt, float w0, float h0, __
 }
 #endif
 
-/// Whether quad_lambda without a bias gives 0 for each of the 4 quads of 16 lanes (rho <= 1 or
-/// NaN: magnified), from its differences 16 lanes at once (each lane its quad's). Without the
-/// square roots: for a float X >= 0, sqrt(X) > 1 exactly when X > 1 + 2^-23 (sqrt(1 + 2^-23)
-/// rounds to 1, sqrt(1 + 2^-22) to 1 + 2^-23), so with rx = sqrt(X), ry = sqrt(Y) and
-/// rho = std::max(rx, ry) (rx when rx is NaN or ry is), rho > 1 exactly when X is not NaN and
-/// X > 1 + 2^-23 or Y > 1 + 2^-23. Without AVX-512: false, and lane_lambdas decides.
-CGT_INLINE bool quads_magnified(const float* s, const float* t, float w0, float h0) {
-#if defined(__AVX512F__)
-  __m512 d[4];
-  quad_differences512(_mm512_loadu_ps(s), _mm512_loadu_ps(t), w0, h0, d);
-  const __m512 dudx = d[0], dvdx = d[1], dudy = d[2], dvdy = d[3];
-  const __m512 x = _mm512_add_ps(_mm512_mul_ps(dudx, dudx), _mm512_mul_ps(dvdx, dvdx));
-  const __m512 y = _mm512_add_ps(_mm512_mul_ps(dudy, dudy), _mm512_mul_ps(dvdy, dvdy));
-  const __m512 edge = _mm512_set1_ps(0x1.000002p0f);  // 1 + 2^-23
-  const __mmask16 minified = static_cast<__mmask16>(
-      _mm512_cmp_ps_mask(x, x, _CMP_ORD_Q) &
-      (_mm512_cmp_ps_mask(x, edge, _CMP_GT_OQ) | _mm512_cmp_ps_mask(y, edge, _CMP_GT_OQ)));
-  return minified == 0;
-#else
-  (void)s, (void)t, (void)w0, (void)h0;
-  return false;
-#endif
-}
-
-/// quads_magnified for 16 lanes that are single pixels: each lane's quad differences (coordinate
-/// units, LaneDerivatives) instead of its quad's lanes; the same operations on the same values.
-CGT_INLINE bool lanes_magnified(vf dsdx, vf dtdx, vf dsdy, vf dtdy, float w0, float h0) {
-  const vf dudx = dsdx * w0, dvdx = dtdx * h0, dudy = dsdy * w0, dvdy = dtdy * h0;
-  const vf x = dudx * dudx + dvdx * dvdx, y = dudy * dudy + dvdy * dvdy;
-  const vf edge = 0x1.000002p0f;  // 1 + 2^-23
-  return stdx::none_of((x == x) && (x > edge || y > edge));
-}
-
-/// quad_lambda (textures/sampler.cpp) for 16 lanes from their differences in texel units of level
-/// 0 (each lane its quad's): the same products and sums in the same order, rho = std::max(rx, ry)
-/// of the correctly rounded square roots rx = sqrt(X), ry = sqrt(Y), and lod_log2; 0 where there
-/// is no bias and rho <= 1 or NaN (magnified). One square root: rho is sqrt(X < Y ? Y : X), since
-/// a correctly rounded sqrt never decreases (X < Y gives rx <= ry, and rx == ry is the same
-/// value), std::max(rx, ry) is rx < ry ? ry : rx, and a NaN X (or Y) gives rx (NaN or sqrt(X))
-/// either way.
-CGT_INLINE vf lane_lambda16(vf dudx, vf dvdx, vf dudy, vf dvdy, float bias) {
-  const vf x = dudx * dudx + dvdx * dvdx, y = dudy * dudy + dvdy * dvdy;
-  vf m = x;
-  where(x < y, m) = y;
-  const vf rho = vsqrt(m);
-  alignas(64) float r[kW], l[kW];
-  rho.copy_to(r, stdx::vector_aligned);
-  lod_log2_16(r, l);
-  vf lam = vf(l, stdx::vector_aligned) + bias;
-  if (bias == 0.0f) where(!(rho > 1.0f), lam) = 0.0f;
-  return lam;
-}
-
 /// quad_differences512 on simd vectors (a plain loop without AVX-512).
 CGT_INLINE void quad_differences(vf s, vf t, float w0, float h0, vf& dudx, vf& dvdx, vf& dudy, vf& dvdy) {
   alignas(64) float a[kW], b[kW];
@@ -655,6 +602,66 @@ CGT_INLINE void quad_differences(vf s, vf t, float w0, float h0, vf& dudx, vf& d
   const auto v = [&](int k) { return vf(p[k], stdx::vector_aligned); };
   dudx = (v(2) - v(0)) * w0, dvdx = (v(3) - v(1)) * h0, dudy = (v(4) - v(0)) * w0, dvdy = (v(5) - v(1)) * h0;
 #endif
+}
+
+/// Whether every one of 16 lanes is magnified, from its quad's differences in texel units: no lane
+/// with X = dudx² + dvdx² not NaN and X or Y = dudy² + dvdy² above 1 + 2^-23 (quads_magnified
+/// says why that is rho <= 1 or NaN).
+CGT_INLINE bool differences_magnified(vf dudx, vf dvdx, vf dudy, vf dvdy) {
+  const vf x = dudx * dudx + dvdx * dvdx, y = dudy * dudy + dvdy * dvdy;
+  const vf edge = 0x1.000002p0f;  // 1 + 2^-23
+  return stdx::none_of((x == x) && (x > edge || y > edge));
+}
+
+/// Whether quad_lambda without a bias gives 0 for each of the 4 quads of 16 lanes (rho <= 1 or
+/// NaN: magnified), from its differences 16 lanes at once (each lane its quad's). Without the
+/// square roots: for a float X >= 0, sqrt(X) > 1 exactly when X > 1 + 2^-23 (sqrt(1 + 2^-23)
+/// rounds to 1, sqrt(1 + 2^-22) to 1 + 2^-23), so with rx = sqrt(X), ry = sqrt(Y) and
+/// rho = std::max(rx, ry) (rx when rx is NaN or ry is), rho > 1 exactly when X is not NaN and
+/// X > 1 + 2^-23 or Y > 1 + 2^-23. Without AVX-512 the same from quad_differences (simd).
+CGT_INLINE bool quads_magnified(const float* s, const float* t, float w0, float h0) {
+#if defined(__AVX512F__)
+  __m512 d[4];
+  quad_differences512(_mm512_loadu_ps(s), _mm512_loadu_ps(t), w0, h0, d);
+  const __m512 dudx = d[0], dvdx = d[1], dudy = d[2], dvdy = d[3];
+  const __m512 x = _mm512_add_ps(_mm512_mul_ps(dudx, dudx), _mm512_mul_ps(dvdx, dvdx));
+  const __m512 y = _mm512_add_ps(_mm512_mul_ps(dudy, dudy), _mm512_mul_ps(dvdy, dvdy));
+  const __m512 edge = _mm512_set1_ps(0x1.000002p0f);  // 1 + 2^-23
+  const __mmask16 minified = static_cast<__mmask16>(
+      _mm512_cmp_ps_mask(x, x, _CMP_ORD_Q) &
+      (_mm512_cmp_ps_mask(x, edge, _CMP_GT_OQ) | _mm512_cmp_ps_mask(y, edge, _CMP_GT_OQ)));
+  return minified == 0;
+#else
+  vf dudx, dvdx, dudy, dvdy;
+  quad_differences(vload(s), vload(t), w0, h0, dudx, dvdx, dudy, dvdy);
+  return differences_magnified(dudx, dvdx, dudy, dvdy);
+#endif
+}
+
+/// quads_magnified for 16 lanes that are single pixels: each lane's quad differences (coordinate
+/// units, LaneDerivatives) instead of its quad's lanes; the same operations on the same values.
+CGT_INLINE bool lanes_magnified(vf dsdx, vf dtdx, vf dsdy, vf dtdy, float w0, float h0) {
+  return differences_magnified(dsdx * w0, dtdx * h0, dsdy * w0, dtdy * h0);
+}
+
+/// quad_lambda (textures/sampler.cpp) for 16 lanes from their differences in texel units of level
+/// 0 (each lane its quad's): the same products and sums in the same order, rho = std::max(rx, ry)
+/// of the correctly rounded square roots rx = sqrt(X), ry = sqrt(Y), and lod_log2; 0 where there
+/// is no bias and rho <= 1 or NaN (magnified). One square root: rho is sqrt(X < Y ? Y : X), since
+/// a correctly rounded sqrt never decreases (X < Y gives rx <= ry, and rx == ry is the same
+/// value), std::max(rx, ry) is rx < ry ? ry : rx, and a NaN X (or Y) gives rx (NaN or sqrt(X))
+/// either way.
+CGT_INLINE vf lane_lambda16(vf dudx, vf dvdx, vf dudy, vf dvdy, float bias) {
+  const vf x = dudx * dudx + dvdx * dvdx, y = dudy * dudy + dvdy * dvdy;
+  vf m = x;
+  where(x < y, m) = y;
+  const vf rho = vsqrt(m);
+  alignas(64) float r[kW], l[kW];
+  rho.copy_to(r, stdx::vector_aligned);
+  lod_log2_16(r, l);
+  vf lam = vf(l, stdx::vector_aligned) + bias;
+  if (bias == 0.0f) where(!(rho > 1.0f), lam) = 0.0f;
+  return lam;
 }
 
 /// select_face on 16 lanes: the same comparisons and operations per lane, without branches.
